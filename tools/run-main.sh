@@ -2,7 +2,7 @@
 # concrete-dem main job: three-point bending of the notched C10 beam D1 (2D, mpirun -np 2).
 #
 #   bash tools/run-main.sh                 # default: coarse resolution, see doc/examples.md
-#   bash tools/run-main.sh --full          # the study's resolution, radii 0.25-0.5 mm (~80k disks)
+#   bash tools/run-main.sh --full          # the study's resolution, radii 0.25-0.5 mm (71 886 disks for D1, ~2 h)
 #   bash tools/run-main.sh --rmin 0.5e-3 --rmax 1e-3 --vplaten 0.01 --out out/main_r05
 #   bash tools/run-main.sh --bond softening --material C10   # exponential-softening bond
 #   bash tools/run-main.sh -- -var gravity 1 -var damping 0.7  # extra deck variables
@@ -103,15 +103,16 @@ t_end=$(date +%s)
 
 # ---- 5. where the results are
 val() { sed -n "s/^$1 //p" "$out/summary.txt" | head -1; }
+fmt() { awk -v x="$1" -v s="$2" -v f="$3" 'BEGIN { printf f, x * s }'; }
 nwarn=$(wc -l < "$out/qs_warnings.txt" 2>/dev/null || echo 0)
 cat <<EOF
 
 [main] done: $size $material ($bond), $natoms particles, radii $rmin-$rmax m, platen $vplaten m/s
        LAMMPS wall time $((t_end_run - t_run)) s, total $((t_end - t_start)) s
-       peak load P_max        = $(val P_max) N  (platen peak $(val P0_max) N + self weight $(val selfweight_correction) N, b = 0.1 m)
-       nominal strength       = $(val sigma_N_MPa) MPa  (sigma_N = 3 P_max S / (2 b (D - a0)^2))
-       CMOD at peak           = $(val CMOD_peak) m
-       quasi-static warnings  = $nwarn (see $out/qs_warnings.txt)
+       peak load P_max        = $(fmt "$(val P_max)" 1e-3 %.3f) kN  (platen peak $(fmt "$(val P0_max)" 1e-3 %.3f) kN + RILEM self-weight term $(fmt "$(val selfweight_correction)" 1 %.1f) N; b = 0.1 m)
+       nominal strength       = $(fmt "$(val sigma_N_MPa)" 1 %.3f) MPa  (sigma_N = 3 P_max S / (2 b (D - a0)^2))
+       CMOD at peak           = $(fmt "$(val CMOD_peak)" 1e3 %.4f) mm
+       quasi-static warnings  = $nwarn (see $out/qs_warnings.txt; after the peak they are expected)
    force-CMOD CSV   $out/force_cmod.csv
    force-CMOD PNG   $out/force_cmod.png
    summary          $out/summary.txt

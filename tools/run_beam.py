@@ -73,8 +73,12 @@ def run(data, out, material="C10", bond="parallel", vplaten=0.005, np_=2, variab
     with open(os.path.join(out, "stdout.txt"), "w") as so:
         p = subprocess.Popen(cmd, stdout=so, stderr=subprocess.STDOUT, env=env, cwd=out)
         last = None
-        while p.poll() is None:
-            time.sleep(every)
+        while True:
+            try:
+                p.wait(timeout=every)
+                break
+            except subprocess.TimeoutExpired:
+                pass
             line = last_progress(os.path.join(out, "log.lammps"))
             if echo and line and line != last:
                 print("[run_beam] " + line, flush=True)

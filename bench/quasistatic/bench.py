@@ -27,7 +27,7 @@ from cdem import lammps_io  # noqa: E402
 
 OUT = os.path.join(ROOT, "bench", "out", "quasistatic")
 FIELDS = ["study", "tag", "size", "material", "bond", "rmin", "rmax", "natoms", "nbonds",
-          "vplaten", "dt", "steps", "nprocs", "wall_lammps_s", "generate_s", "peak_force_N",
+          "vplaten", "dt", "steps", "nprocs", "wall_lammps_s", "wall_loop_s", "generate_s", "peak_force_N",
           "P_max_N", "sigma_N_MPa", "CMOD_peak_m", "disp_peak_m", "F_end_over_P0",
           "stop_reason", "qs_warnings_ke", "qs_warnings_balance", "n_tension", "n_shear",
           "n_softening_broken", "seed", "extra"]
@@ -150,11 +150,13 @@ def cmd_report(a):
         if not rows:
             continue
         lines.append("### %s\n" % title)
-        lines.append("| beam | radii (mm) | particles | bonds | v (m/s) | dt (s) | steps | wall (s) | "
+        lines.append("| beam | radii (mm) | particles | bonds | v (m/s) | dt (s) | steps | wall, loading loop (s) | "
                      "us / particle-step | P_max (kN) | sigma_N (MPa) |")
         lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             w, n, s = float(r["wall_lammps_s"]), float(r["natoms"]), float(r["steps"])
+            if r.get("wall_loop_s"):
+                w = float(r["wall_loop_s"])     # LAMMPS' own timer of the loading loop
             capped = str(r["stop_reason"]).startswith("step_cap")
             lines.append("| %s | %.2f-%.2f | %s | %s | %g | %.3g | %s%s | %.0f | %.2f | %s | %s |" % (
                 r["size"], float(r["rmin"]) * 1e3, float(r["rmax"]) * 1e3, r["natoms"],

@@ -318,6 +318,34 @@ class NotchedBeam(ct.LammpsTestCase):
         self.assertGreater(len(np.atleast_1d(cp["y_m"])), 3)
 
 
+class BeamGeneratesSpecimen(ct.LammpsTestCase):
+    """in.beam without an existing data file: rank 0 runs tools/generate for the asked size,
+    material and radii, the deck then reads it; a size the generator refuses stops the
+    deck with an error naming the missing file."""
+
+    def test_generates_missing_specimen(self):
+        prefix = os.path.join(self.work, "gen", "D1_C10")
+        out = os.path.join(self.work, "run")
+        log = run_deck("beam/in.beam", self.work, np_=2, data=prefix, size="D1",
+                       material="C10", gen_rmin="2e-3", gen_rmax="4e-3", gen_seed=2,
+                       outdir=out, maxsteps=200)
+        self.assertIn("not found: generating it", log)
+        self.assertTrue(os.path.exists(prefix + ".data"))
+        meta = lammps_io.read_keyvalue(os.path.join(out, "meta.txt"))
+        self.assertEqual(meta["size"], "D1")
+        self.assertAlmostEqual(float(meta["D"]), 0.1)
+        self.assertAlmostEqual(float(meta["rmax"]), 4e-3)
+        self.assertIn("step_cap", results(out)["stop_reason"])
+
+    def test_refused_size_is_an_error(self):
+        prefix = os.path.join(self.work, "gen", "D9")
+        err = ct.run("include %s\n" % os.path.join(ROOT, "examples", "beam", "in.beam"),
+                     self.work, variables={"root": ROOT, "data": prefix, "size": "D9"},
+                     expect_error=True)
+        self.assertIn("could not be generated", err)
+        self.assertIn(prefix, err)
+
+
 def tearDownModule():
     if Specimens.base and not os.environ.get("CDEM_KEEP"):
         shutil.rmtree(Specimens.base, ignore_errors=True)
