@@ -6,7 +6,11 @@ Stated bounds (see doc/tools/generator.md, "Tests and bounds"):
   grading         |achieved - target| <= 0.001 of the concrete volume per class (circles);
                   particle-phase total within 0.03 of the target (discretisation)
   aggregates      no two closer than the clearance; whole circle + clearance inside the
-                  outline and clear of the notch
+                  outline; placed without regard to the notch (the same circles with and
+                  without it), an aggregate cut by the notch loses exactly its particles in
+                  the slot; --layout reproduces another specimen's circles exactly
+  radii           volume-uniform draws: Kolmogorov-Smirnov distance to r^-dim below the 0.1 %
+                  critical value; mean particle area/volume formula within 3 standard errors
   bonds           every bond: surface gap <= gap_tol (+1e-9 rmin for file rounding);
                   every pair within gap_tol is bonded (but plate-plate); type = phases
   packing         phi_interior in [0.82, 0.86]; mean bonded coordination (interior) >= 4.0;
@@ -42,8 +46,18 @@ CASES = {}
 # small specimens (each a few seconds at most)
 SPECS = {
     # D1 beam at coarse resolution, C10 aggregates: grading, aggregates, notch, bonds
+    # (seed 3: one aggregate is cut by the notch)
     "beam": ["beam", "--size", "D1", "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3",
              "--seed", "3"],
+    # the same beam without its notch: the same aggregates
+    "beam_unnotched": ["beam", "--size", "D1", "--material", "C10", "--rmin", "1e-3",
+                       "--rmax", "2e-3", "--seed", "3", "--notch-depth-ratio", "0"],
+    # another resolution and radius distribution on the beam's aggregate layout
+    "beam_layout": ["beam", "--size", "D1", "--material", "C10", "--rmin", "1.2e-3",
+                    "--rmax", "2.4e-3", "--radius-dist", "volume", "--seed", "9"],
+    # volume-uniform radii at a requested count (below jamming: no particle deleted)
+    "rect_count": ["rect", "--width", "0.02", "--height", "0.02", "--radius-dist", "volume",
+                   "--count", "400", "--seed", "5"],
     # 20 x 20 mm mortar square at the default resolution: packing statistics, seeds
     "rect": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "5"],
     "rect_same": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "5"],
@@ -77,6 +91,8 @@ def setUpModule():
     TMP = tempfile.mkdtemp(prefix="tmp_gen_", dir=HERE if os.access(HERE, os.W_OK) else None)
     for name, argv in SPECS.items():
         prefix = os.path.join(TMP, name)
+        if name == "beam_layout":
+            argv = argv + ["--layout", os.path.join(TMP, "beam.json")]
         gen.run(argv + ["-q", "-o", prefix])
         d = read_data(prefix + ".data")
         with open(prefix + ".json") as fh:
@@ -145,7 +161,7 @@ class TestFormat(unittest.TestCase):
         self.assertEqual(v["spec_kind"], "beam")
         for k, ref in dict(D=0.1, L=0.4, S=0.3, a0=0.02, b=0.1, x_mid=0.2, x_support_left=0.05,
                            x_support_right=0.35, y_bottom=0.0, y_top=0.1, rmin=1e-3,
-                           rmax=2e-3, notch_w=8e-3).items():
+                           rmax=2e-3, notch_w=2e-3).items():
             self.assertAlmostEqual(v[k], ref, places=12, msg=k)
 
     def test_cli_entry_point(self):
@@ -185,7 +201,7 @@ class TestGrading(unittest.TestCase):
             js = CASES[name]["json"]
             rows = np.array(js["aggregates"]["rows"])
             area = np.pi * rows[:, 2] ** 2
-            vnet = js["specimen"]["net_volume"]
+            vnet = ag["reference_volume"]     # the outline's (notch included: cut afterwards)
             for k, cl in enumerate(ag["classes"]):
                 self.assertAlmostEqual(area[rows[:, 3] == k].sum() / vnet, cl["achieved_fraction"],
                                        places=9)
@@ -232,8 +248,37 @@ class TestAggregates(unittest.TestCase):
                 self.assertTrue(np.all(c[:, 0] + R + clr <= v["x_right"] + 1e-12))
                 self.assertTrue(np.all(c[:, 1] - R - clr >= v["y_bottom"] - 1e-12))
                 self.assertTrue(np.all(c[:, 1] + R + clr <= v["y_top"] + 1e-12))
-                slot = Slot(v["x_mid"], v["notch_w"], v["a0"], v["y_bottom"])
-                self.assertTrue(np.all(slot.distance(c) >= R + clr - 1e-12))
+
+    def test_notch_cut_after_aggregates(self):
+        """The study places the aggregates first and cuts the notch afterwards: the notched
+        beam has exactly the aggregates of the same beam without notch, one of them (seed 3)
+        is cut by the notch, and the notch deletes exactly the particles reaching into it."""
+        c, u = CASES["beam"], CASES["beam_unnotched"]
+        rows = np.array(c["json"]["aggregates"]["rows"])
+        np.testing.assert_array_equal(rows, np.array(u["json"]["aggregates"]["rows"]))
+        v = c["vars"]
+        slot = Slot(v["x_mid"], v["notch_w"], v["a0"], v["y_bottom"])
+        cut = slot.intersects(rows[:, :2], rows[:, 2])
+        self.assertGreaterEqual(int(cut.sum()), 1)
+        self.assertEqual(c["json"]["stats"]["aggregates_cut_by_notch"], int(cut.sum()))
+        # particles: the un-notched beam minus those whose disk reaches into the slot
+        # (floaters aside, both have the same packing and the same phases)
+        an, au = atoms(c), atoms(u)
+        keep = ~slot.intersects(au["x"][:, :2], au["r"])
+        key = lambda a, m: set(map(tuple, np.round(a["x"][m][:, :2] * 1e9).astype(np.int64).tolist()))
+        left_u = key(au, keep)
+        have = key(an, np.ones(an["r"].size, bool))
+        self.assertLessEqual(len(left_u ^ have), 5)   # at most a few floaters differ
+        # aggregate particles of the cut aggregate survive outside the slot
+        k = int(np.flatnonzero(cut)[0])
+        self.assertTrue(np.any(an["mol"] == k + 1))
+
+    def test_layout_reused(self):
+        """--layout: the same aggregate circles at another resolution and radius law."""
+        a = np.array(CASES["beam"]["json"]["aggregates"]["rows"])
+        b = np.array(CASES["beam_layout"]["json"]["aggregates"]["rows"])
+        np.testing.assert_array_equal(a, b)
+        self.assertEqual(CASES["beam_layout"]["json"]["options"]["radius_dist"], "volume")
 
     def test_particle_phases(self):
         """Type 2 / molecule k exactly for the particles whose centres lie in aggregate k."""
@@ -402,7 +447,7 @@ class TestNotch(unittest.TestCase):
             self.assertLess(abs(x[i, 0] - v["x_mid"]), 0.5 * v["notch_w"] + 3 * dmax)
 
     def test_beam_notch_default_width(self):
-        self._check("beam", 4 * 2e-3)
+        self._check("beam", 2e-3)     # 2 mm whatever the radii
 
     def test_notched40_given_width(self):
         self._check("notched40", 3e-3)
@@ -519,3 +564,107 @@ class TestLoadsInLammps(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class TestRadiusDistribution(unittest.TestCase):
+    def test_volume_uniform_draws(self):
+        from cdem.gen_pack import mean_particle_volume, sample_radii
+        rng = np.random.default_rng(11)
+        n = 200000
+        for dim in (2, 3):
+            lo, hi = 0.25e-3, 0.5e-3
+            r = np.sort(sample_radii(rng, n, dim, lo, hi, "volume"))
+            self.assertGreaterEqual(r.min(), lo)
+            self.assertLessEqual(r.max(), hi)
+            cdf = (lo ** (1 - dim) - r ** (1 - dim)) / (lo ** (1 - dim) - hi ** (1 - dim))
+            ks = np.max(np.abs(cdf - (np.arange(1, n + 1) - 0.5) / n))
+            self.assertLess(ks, 1.95 / np.sqrt(n), dim)          # 0.1 % critical value
+            # equal solid volume per radius interval: the volume in the lower and upper
+            # half of [lo, hi] is the same
+            v = r ** dim
+            mid = 0.5 * (lo + hi)
+            self.assertAlmostEqual(v[r < mid].sum() / v.sum(), 0.5, delta=0.01)
+            pref = np.pi if dim == 2 else 4.0 / 3.0 * np.pi
+            mc = pref * v
+            self.assertLess(abs(mc.mean() - mean_particle_volume(dim, lo, hi, "volume")),
+                            3 * mc.std() / np.sqrt(n), dim)
+            rn = sample_radii(rng, n, dim, lo, hi, "number")
+            mn = pref * rn ** dim
+            self.assertLess(abs(mn.mean() - mean_particle_volume(dim, lo, hi, "number")),
+                            3 * mn.std() / np.sqrt(n), dim)
+        with self.assertRaises(ValueError):
+            sample_radii(rng, 3, 2, lo, hi, "mass")
+
+    def test_count_and_report(self):
+        c = CASES["rect_count"]
+        st = c["json"]["stats"]
+        pk = st["pack"]
+        self.assertEqual(pk["N"], 400)
+        self.assertEqual(pk["deleted"], 0)
+        self.assertEqual(st["natoms"] + st["floaters_deleted"], 400)
+        # more small particles than a number-uniform draw: mean radius below the midpoint
+        r = atoms(c)["r"]
+        self.assertLess(r.mean(), 0.5 * (0.25e-3 + 0.5e-3))
+        # stress-free: no contact overlaps, nothing locked in
+        self.assertEqual(st["contacts"]["count"], 0)
+        self.assertEqual(st["locked_in_mean_stress_over_Estar"], 0.0)
+
+    def test_locked_in_stress_formula(self):
+        """Two overlapping disks: p = F d / (2 V), F = E* 2 r_min ov / (R_i + R_j)."""
+        from cdem import gen_bonds as gb
+        x = np.array([[0.0, 0.0], [1.9e-3, 0.0]])
+        r = np.array([1e-3, 1e-3])
+        tree = cKDTree(x)
+        p = gb.locked_in_mean_stress(tree, x, r, 1e-4, 2)
+        f = 2e-3 * 0.1e-3 / 2e-3
+        self.assertAlmostEqual(p, f * 1.9e-3 / (2 * 1e-4), delta=1e-15)
+        cs = gb.contact_stats(tree, x, r)
+        self.assertEqual(cs["count"], 1)
+        self.assertAlmostEqual(cs["max_overlap"], 0.1e-3, delta=1e-15)
+
+
+class TestBadInput(unittest.TestCase):
+    """Refused input: exit code 2, a message naming the value, no traceback."""
+
+    def _refused(self, args, word):
+        """gen.main in-process (the CLI's own entry point; one subprocess case below)."""
+        import contextlib
+        import io
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            rc = gen.main(args + ["-q", "-o", os.path.join(TMP, "bad")])
+        self.assertEqual(rc, 2, (args, err.getvalue()))
+        self.assertIn("generate: error:", err.getvalue())
+        self.assertIn(word, err.getvalue())
+        self.assertFalse(os.path.exists(os.path.join(TMP, "bad.data")))
+
+    def test_cli_exit_code(self):
+        p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "generate"), "rect",
+                            "--phi", "1.2", "-q", "-o", os.path.join(TMP, "bad")],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("generate: error: --phi 1.2", p.stderr)
+        self.assertNotIn("Traceback", p.stderr)
+
+    def test_cases(self):
+        sq = ["rect", "--width", "0.02", "--height", "0.02"]
+        self._refused(sq + ["--phi", "1.2"], "--phi 1.2")
+        self._refused(sq + ["--phi", "0"], "--phi 0")
+        self._refused(sq + ["--dim", "3", "--thickness", "0.02", "--phi", "0.8"], "--phi 0.8")
+        self._refused(sq + ["--rmin", "2e-3", "--rmax", "1e-3"], "--rmin 0.002")
+        self._refused(sq + ["--rmin=-1e-3"], "--rmin -0.001")
+        self._refused(sq + ["--dim", "3", "--thickness=-0.01"], "--thickness -0.01")
+        self._refused(sq + ["--count", "0"], "--count 0")
+        # non-convergence: the final shrink would take radii below rmin
+        self._refused(sq + ["--rmin", "0.5e-3", "--rmax", "1e-3", "--max-iter", "20"],
+                      "did not converge")
+        beam = ["beam", "--depth", "0.05", "--rmin", "1e-3", "--rmax", "2e-3"]
+        self._refused(beam + ["--notch-width", "0.3"], "--notch-width 0.3")
+        self._refused(beam + ["--notch-depth-ratio", "1.0"], "--notch-depth-ratio 1")
+        self._refused(["disc", "--diameter", "0.004", "--rmin", "1e-3", "--rmax", "2e-3"],
+                      "0.004 m across")
+        self._refused(beam + ["--material", "C10", "--layout", os.path.join(TMP, "none.json")],
+                      "none.json")
+        self._refused(beam + ["--layout", CASES["beam"]["prefix"] + ".json"], "no aggregates")
+        self._refused(["tension", "--scale", "0.1", "--rmin", "0.5e-3", "--rmax", "1e-3",
+                       "--plate-thickness", "0.03"], "plates thicker")

@@ -19,6 +19,8 @@ import csv
 
 import numpy as np
 
+from .errors import InputError
+
 # Reference grading of the study's max-16 mm concrete (spec 2.3,
 # data/aggregate_grading.csv): class bounds in mm and measured volume
 # fraction of the concrete per class (37 % in all).
@@ -257,3 +259,43 @@ def assign_particles(tree, x, agg_c, agg_r):
     inside = np.linalg.norm(x[idx] - agg_c[agg], axis=1) < agg_r[agg]
     owner[idx[inside]] = agg[inside]
     return owner
+
+
+def read_layout(path, dim):
+    """Aggregate circles (spheres) of an earlier specimen: centres (M, dim), radii (M,),
+    class (M,).  path: a generator OUT.json (its "aggregates" rows) or a CSV with a header
+    naming x, y[, z], R[, class] (metres)."""
+    if path.endswith(".json"):
+        import json
+        with open(path) as fh:
+            js = json.load(fh)
+        if "aggregates" not in js:
+            raise InputError(f"--layout {path}: no aggregates in this file (a mortar specimen?)")
+        cols = js["aggregates"]["columns"]
+        rows = np.asarray(js["aggregates"]["rows"], dtype=float).reshape(-1, len(cols))
+    else:
+        with open(path) as fh:
+            cols = [c.strip() for c in fh.readline().strip().split(",")]
+        rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    need = ["x", "y"] + (["z"] if dim == 3 else []) + ["R"]
+    miss = [c for c in need if c not in cols]
+    if miss:
+        raise InputError(f"--layout {path}: columns {miss} missing (has {cols})")
+    c = np.column_stack([rows[:, cols.index(k)] for k in need[:-1]]) if rows.size else np.zeros((0, dim))
+    R = rows[:, cols.index("R")] if rows.size else np.zeros(0)
+    cls = (rows[:, cols.index("class")].astype(np.int64) if "class" in cols and rows.size
+           else np.zeros(R.size, dtype=np.int64))
+    if np.any(R <= 0):
+        raise InputError(f"--layout {path}: aggregate radii must be > 0")
+    return c, R, cls
+
+
+def layout_report(agg_r, agg_cls, grading, dim, net_volume):
+    """Per-class report of a read layout, in the form place_aggregates returns."""
+    rep = []
+    for ci, (d_lo, d_hi, frac) in enumerate(grading.classes):
+        k = agg_cls == ci
+        rep.append({"class": ci, "d_lo": d_lo, "d_hi": d_hi, "target_fraction": frac,
+                    "achieved_fraction": float(_vol(2 * agg_r[k], dim).sum() / net_volume),
+                    "count": int(k.sum()), "failed": 0})
+    return rep

@@ -65,3 +65,40 @@ def coordination_stats(n_atoms, bonds, mask=None):
         "n_one": int((d == 1).sum()),
         "histogram": np.bincount(d).tolist(),
     }, deg
+
+
+def _overlapping_pairs(tree, x, r):
+    pairs = tree.query_pairs(2.0 * r.max(), output_type="ndarray")
+    if pairs.size == 0:
+        return pairs.reshape(0, 2), np.zeros(0), np.zeros(0)
+    d = np.linalg.norm(x[pairs[:, 1]] - x[pairs[:, 0]], axis=1)
+    ov = r[pairs[:, 0]] + r[pairs[:, 1]] - d
+    k = ov > 0
+    return pairs[k], ov[k], d[k]
+
+
+def contact_stats(tree, x, r, mask=None):
+    """Overlapping pairs (contacts that carry a force in LAMMPS at step 0): count, contacts
+    per particle (over mask), largest and mean overlap."""
+    pairs, ov, _ = _overlapping_pairs(tree, x, r)
+    n = x.shape[0]
+    deg = np.bincount(pairs.ravel(), minlength=n) if pairs.size else np.zeros(n, int)
+    d = deg if mask is None else deg[mask]
+    return {"count": int(ov.size), "per_particle": float(d.mean()) if d.size else 0.0,
+            "max_overlap": float(ov.max()) if ov.size else 0.0,
+            "mean_overlap": float(ov.mean()) if ov.size else 0.0}
+
+
+def locked_in_mean_stress(tree, x, r, volume, dim):
+    """Mean stress p = (1 / (dim V)) sum_c F_c d_c of the contact forces locked in the packing
+    by its overlaps, divided by the contact modulus E* (k_n = E* A_c / (R_i + R_j), A_c = 2 r_min
+    per unit thickness in 2D, pi r_min^2 in 3D); compression positive.  V: specimen area
+    (2D, unit thickness) or volume (3D)."""
+    pairs, ov, d = _overlapping_pairs(tree, x, r)
+    if ov.size == 0:
+        return 0.0
+    ri, rj = r[pairs[:, 0]], r[pairs[:, 1]]
+    rc = np.minimum(ri, rj)
+    ac = 2.0 * rc if dim == 2 else np.pi * rc ** 2
+    f = ac / (ri + rj) * ov                      # force / E*
+    return float((f * d).sum() / (dim * volume))

@@ -3,8 +3,9 @@ inside an outline.
 
 Algorithm (all vectorised, no per-particle Python loops):
 
-1. Radii are drawn uniform in [rmin, rmax] until their total area (volume)
-   reaches  phi * |outline|  (phi = target packing fraction).
+1. Radii are drawn in [rmin, rmax] -- uniform in number, or with equal solid
+   area (volume) per radius interval -- until their total area (volume) reaches
+   phi * |outline| (phi = target packing fraction), or a given count of them.
 2. Initial centres: stratified ("jittered grid") sampling -- one point
    anywhere in each cell of a square grid of cell area = mean area per
    particle, cells taken in random order -- inside the outline, inset by the
@@ -73,27 +74,58 @@ def morton_order(x, cell):
 
 
 # ----------------------------------------------------------------------- radii
-def draw_radii(rng, volume, dim, rmin, rmax, phi):
-    """Radii uniform in [rmin, rmax] until their total area/volume reaches phi*volume.
+RADIUS_DISTRIBUTIONS = ("number", "volume")
+
+
+def sample_radii(rng, n, dim, rmin, rmax, dist="number"):
+    """n radii in [rmin, rmax].
+
+    dist "number": uniform in number (pdf constant).  dist "volume": equal solid
+    area (2D) / volume (3D) per radius interval, i.e. number density ~ r**-dim, as a
+    size distribution given by volume fractions produces; sampled by inverting
+    its CDF  F(r) = (rmin**(1-dim) - r**(1-dim)) / (rmin**(1-dim) - rmax**(1-dim)).
+    """
+    if dist not in RADIUS_DISTRIBUTIONS:
+        raise ValueError(f"radius distribution {dist!r}: use one of {RADIUS_DISTRIBUTIONS}")
+    u = rng.random(n)
+    if dist == "number" or rmin == rmax:
+        return rmin + (rmax - rmin) * u
+    a, b = rmin ** (1 - dim), rmax ** (1 - dim)
+    return (a - u * (a - b)) ** (1.0 / (1 - dim))
+
+
+def mean_particle_volume(dim, rmin, rmax, dist="number"):
+    """Expected disk area (2D) or sphere volume (3D) of one particle of the distribution."""
+    if rmin == rmax:
+        return np.pi * rmin ** 2 if dim == 2 else 4.0 / 3.0 * np.pi * rmin ** 3
+    if dist == "number":
+        if dim == 2:
+            return np.pi * (rmin ** 2 + rmin * rmax + rmax ** 2) / 3.0
+        return np.pi * (rmin + rmax) * (rmin ** 2 + rmax ** 2) / 3.0      # 4/3 pi E[r^3]
+    # volume-uniform: pdf c r^-dim, c = (dim-1) / (rmin^(1-dim) - rmax^(1-dim))
+    c = (dim - 1) / (rmin ** (1 - dim) - rmax ** (1 - dim))
+    pref = np.pi if dim == 2 else 4.0 / 3.0 * np.pi
+    return pref * c * (rmax - rmin)
+
+
+def draw_radii(rng, volume, dim, rmin, rmax, phi, dist="number", count=None):
+    """Radii of the distribution `dist` in [rmin, rmax] until their total area/volume
+    reaches phi*volume, or exactly `count` of them when count is given.
 
     The packer may later shrink a radius by up to ovl_tol*rmin; call with a
     raised lower bound (rmin*(1+ovl_tol)) to keep the final radii >= rmin.
     """
     if not (0 < rmin <= rmax):
         raise ValueError("need 0 < rmin <= rmax")
-    if dim == 2:
-        mean_v = np.pi * (rmin ** 2 + rmin * rmax + rmax ** 2) / 3.0
-        vol = lambda r: np.pi * r ** 2
-    else:
-        mean_v = np.pi * (rmin + rmax) * (rmin ** 2 + rmax ** 2) / 3.0  # 4/3 pi E[r^3]
-        vol = lambda r: 4.0 / 3.0 * np.pi * r ** 3
-    n_est = int(phi * volume / mean_v * 1.05) + 16
-    r = rng.uniform(rmin, rmax, n_est)
+    if count is not None:
+        return sample_radii(rng, int(count), dim, rmin, rmax, dist)
+    vol = (lambda r: np.pi * r ** 2) if dim == 2 else (lambda r: 4.0 / 3.0 * np.pi * r ** 3)
+    n_est = int(phi * volume / mean_particle_volume(dim, rmin, rmax, dist) * 1.05) + 16
+    r = sample_radii(rng, n_est, dim, rmin, rmax, dist)
     cum = np.cumsum(vol(r))
     n = int(np.searchsorted(cum, phi * volume)) + 1
-    if n > n_est:  # extremely unlikely; draw more
-        more = rng.uniform(rmin, rmax, 2 * n_est)
-        r = np.concatenate([r, more])
+    while n > r.size:  # extremely unlikely; draw more
+        r = np.concatenate([r, sample_radii(rng, 2 * n_est, dim, rmin, rmax, dist)])
         cum = np.cumsum(vol(r))
         n = int(np.searchsorted(cum, phi * volume)) + 1
     return r[:n].copy()

@@ -24,10 +24,12 @@ from scipy.spatial import cKDTree
 from . import gen_aggregates as ga
 from . import gen_bonds as gb
 from . import gen_io as gio
+from .errors import InputError, cli_error
 from .gen_geometry import Ball, Box, Slot
-from .gen_pack import draw_radii, morton_order, pack
+from .gen_pack import RADIUS_DISTRIBUTIONS, draw_radii, morton_order, pack
 
-VERSION = "1.0"
+VERSION = "1.1"
+DEFAULT_NOTCH_WIDTH = 2.0e-3    # m, independent of the resolution (scaled with --scale)
 
 BEAMS = {  # spec 2.5 / data/beams.csv, metres
     "D1": dict(D=0.100, L=0.400, S=0.300, a0=0.020, b=0.100),
@@ -69,7 +71,7 @@ def make_specimen(a):
     plate_t = 0.0
     if kind == "disc":
         if dim == 3:
-            raise SystemExit("disc: 3D (a cylinder outline) is not implemented")
+            raise InputError("disc: 3D (a cylinder outline) is not implemented")
         D = a.diameter * s
         out = Ball([0.5 * D, 0.5 * D], 0.5 * D)
         t = a.thickness if a.thickness else 1.0
@@ -85,7 +87,7 @@ def make_specimen(a):
         if kind == "tension":
             plate_t = (a.plate_thickness if a.plate_thickness else 6.0 * a.rmax)
             if 2 * plate_t >= H:
-                raise SystemExit("tension: plates thicker than half the prism")
+                raise InputError("tension: plates thicker than half the prism")
             geom.update(plate_t=plate_t, y_plate_bottom=plate_t, y_plate_top=H - plate_t)
         return Specimen(kind, out, geom, plate_t=plate_t, thickness=t)
     # beams: beam (D1-D3 or any depth), prism (40 x 160 unnotched), notched40
@@ -103,7 +105,7 @@ def make_specimen(a):
         g = dict(D=0.040, L=0.160, S=0.100, a0=0.008, b=0.040)
         notched = True
     else:
-        raise SystemExit(f"unknown specimen kind {kind}")
+        raise InputError(f"unknown specimen kind {kind}")
     if a.notch_depth_ratio is not None and notched:
         g["a0"] = a.notch_depth_ratio * g["D"]
     D, L, S, a0 = g["D"] * s, g["L"] * s, g["S"] * s, g["a0"] * s
@@ -113,7 +115,7 @@ def make_specimen(a):
                 y_top=D, x_mid=0.5 * L, x_support_left=0.5 * L - 0.5 * S,
                 x_support_right=0.5 * L + 0.5 * S)
     if notched:
-        w = a.notch_width if a.notch_width else 4.0 * a.rmax
+        w = a.notch_width if a.notch_width else DEFAULT_NOTCH_WIDTH * s
         slot = Slot(0.5 * L, w, a0, 0.0)
         geom.update(a0=a0, notch_w=w, x_notch_left=0.5 * L - 0.5 * w, x_notch_right=0.5 * L + 0.5 * w,
                     y_notch_tip=a0)
@@ -135,10 +137,10 @@ def make_grading(a):
     elif mat == "concrete16":
         g = ga.reference_grading()
     elif mode == "on":
-        raise SystemExit("--aggregates on needs --grading, --dmax or a concrete --material")
+        raise InputError("--aggregates on needs --grading, --dmax or a concrete --material")
     else:
         if mat not in MORTARS:
-            raise SystemExit(f"unknown material {mat!r}: use one of {sorted(MORTARS | CONCRETES)}, "
+            raise InputError(f"unknown material {mat!r}: use one of {sorted(MORTARS | CONCRETES)}, "
                              "or give --grading/--dmax, or --aggregates off")
         return None
     if a.agg_fraction and not a.dmax and mat not in ga.DMAX_MM:
@@ -148,40 +150,92 @@ def make_grading(a):
     return g
 
 
+# ------------------------------------------------------------------- validation
+PHI_MAX = {2: 0.90, 3: 0.74}     # densest random stress-free packings are below these
+MIN_SIZE_OVER_RMAX = 6.0         # smallest specimen dimension >= 3 largest particle diameters
+
+
+def check_options(a):
+    """Refuse inconsistent options before any work (InputError naming the value)."""
+    for k in ("rmin", "rmax", "density", "scale", "ovl_tol"):
+        v = getattr(a, k)
+        if not (np.isfinite(v) and v > 0):
+            raise InputError(f"--{k.replace('_', '-')} {v:g}: must be a finite number > 0")
+    if not a.rmin <= a.rmax:
+        raise InputError(f"--rmin {a.rmin:g} > --rmax {a.rmax:g}")
+    if not (np.isfinite(a.gap_tol) and a.gap_tol >= 0):
+        raise InputError(f"--gap-tol {a.gap_tol:g}: must be >= 0")
+    if a.thickness is not None and not a.thickness > 0:
+        raise InputError(f"--thickness {a.thickness:g}: must be > 0")
+    if a.count is None and not (0 < a.phi <= PHI_MAX[a.dim]):
+        raise InputError(f"--phi {a.phi:g}: a stress-free packing of {'disks' if a.dim == 2 else 'spheres'} "
+                         f"needs 0 < phi <= {PHI_MAX[a.dim]} (jamming is near 0.84 in 2D, 0.64 in 3D)")
+    if a.count is not None and a.count < 1:
+        raise InputError(f"--count {a.count}: need a positive number of particles")
+    if a.max_iter < 1:
+        raise InputError(f"--max-iter {a.max_iter}: must be >= 1")
+    for k in ("width", "height", "diameter", "depth", "notch_width", "plate_thickness"):
+        v = getattr(a, k, None)
+        if v is not None and not v > 0:
+            raise InputError(f"--{k.replace('_', '-')} {v:g}: must be > 0")
+    if a.layout and not os.path.isfile(a.layout):
+        raise InputError(f"--layout {a.layout}: no such file")
+    r = getattr(a, "notch_depth_ratio", None)
+    if r is not None and not 0 <= r < 1:
+        raise InputError(f"--notch-depth-ratio {r:g}: must be in [0, 1)")
+
+
+def check_specimen(a, spec):
+    """Specimen vs particles and notch vs specimen."""
+    lo, hi = spec.outline.bbox
+    size = float(np.min(hi - lo))
+    if size < MIN_SIZE_OVER_RMAX * a.rmax:
+        raise InputError(f"specimen {spec.kind} is {size:g} m across, smaller than "
+                         f"{MIN_SIZE_OVER_RMAX:g} rmax = {MIN_SIZE_OVER_RMAX * a.rmax:g} m "
+                         f"(3 particle diameters): use smaller --rmax or a larger specimen")
+    sl = spec.slot
+    if sl is not None:
+        L, D = hi[0] - lo[0], hi[1] - lo[1]
+        if sl.w >= L:
+            raise InputError(f"--notch-width {sl.w:g} m is not narrower than the beam ({L:g} m)")
+        if sl.a0 >= D:
+            raise InputError(f"notch depth {sl.a0:g} m is not smaller than the depth D = {D:g} m")
+
+
 # ---------------------------------------------------------------------- pipeline
 def generate(a, log=None):
     """Run the whole pipeline; returns a dict with arrays and statistics."""
     T = {}
     t_all = time.time()
     rng = np.random.default_rng(a.seed)
+    check_options(a)
     spec = make_specimen(a)
+    check_specimen(a, spec)
     out = spec.outline
     dim = out.dim
     rmin, rmax = a.rmin, a.rmax
-    if not (0 < rmin <= rmax):
-        raise SystemExit("need 0 < rmin <= rmax")
     if log:
         log(f"specimen {spec.kind}: {spec.geom}")
 
     # ---- packing in the outline itself
     t = time.time()
     r_lo = min(rmin * (1.0 + a.ovl_tol), rmax)   # the final shrink stays above rmin
-    radii = draw_radii(rng, out.volume, dim, r_lo, rmax, a.phi)
+    radii = draw_radii(rng, out.volume, dim, r_lo, rmax, a.phi, dist=a.radius_dist,
+                       count=a.count)
     if log:
-        log(f"packing {radii.size} particles, target phi {a.phi}")
+        tgt = f"count {a.count}" if a.count else f"target phi {a.phi}"
+        log(f"packing {radii.size} particles ({a.radius_dist}-uniform radii), {tgt}")
     res = pack(out, radii, rng, ovl_tol=a.ovl_tol, max_iter=a.max_iter, log=log,
                log_every=250)
     x, r = res.x, res.r
     T["pack"] = time.time() - t
+    if r.min() < rmin * (1.0 - 1e-9):
+        raise InputError(f"packing did not converge in --max-iter {a.max_iter} iterations (largest "
+                         f"overlap left {res.info['max_overlap_before_shrink_over_rmin']:.3g} rmin): "
+                         f"removing it would shrink radii to {r.min():.4g} m < --rmin {rmin:g}; "
+                         f"lower --phi/--count or raise --max-iter")
     if log:
         log(f"  packed: {res.info}")
-
-    # ---- notch: delete every particle whose disk reaches into the slot
-    n_notch = 0
-    if spec.slot is not None:
-        cut = spec.slot.intersects(x, r)
-        n_notch = int(cut.sum())
-        x, r = x[~cut], r[~cut]
 
     # ---- plates (direct tension): particles with centres in the end layers
     plate = np.zeros(r.size, dtype=np.int64)    # 0 none, 1 bottom, 2 top
@@ -202,9 +256,24 @@ def generate(a, log=None):
         if spec.plate_t > 0:
             yb, yt = spec.geom["y_plate_bottom"], spec.geom["y_plate_top"]
             excl = lambda c, R: (c[:, 1] - R < yb) | (c[:, 1] + R > yt)
-        agg_c, agg_r, agg_cls, agg_report = ga.place_aggregates(
-            rng, out, grading, dim, net_volume=spec.net_volume, clearance=clearance,
-            slot=spec.slot, exclude=excl, log=log)
+        if a.layout:
+            try:
+                agg_c, agg_r, agg_cls = ga.read_layout(a.layout, dim)
+            except (OSError, ValueError, KeyError) as e:
+                if isinstance(e, InputError):
+                    raise
+                raise InputError(f"--layout {a.layout}: cannot read aggregates ({e})") from None
+            agg_report = ga.layout_report(agg_r, agg_cls, grading, dim, spec.net_volume)
+            if log:
+                log(f"  aggregates: {agg_r.size} read from the layout {a.layout}")
+        else:
+            # the study places its aggregates first and cuts the notch afterwards: an
+            # aggregate may sit at the notch tip or be cut by the notch
+            # (the grading's fractions then refer to the whole outline, notch included)
+            avoid = a.aggregates_avoid_notch
+            agg_c, agg_r, agg_cls, agg_report = ga.place_aggregates(
+                rng, out, grading, dim, net_volume=spec.net_volume if avoid else out.volume,
+                clearance=clearance, slot=spec.slot if avoid else None, exclude=excl, log=log)
         nfail = sum(c["failed"] for c in agg_report)
         if nfail:
             print(f"generate: WARNING: {nfail} aggregates could not be placed (target fraction too "
@@ -212,7 +281,25 @@ def generate(a, log=None):
         if grading.classes[-1][0] < 4.0 * rmax:
             print(f"generate: WARNING: smallest aggregates ({grading.classes[-1][0]:g} m) are less "
                   f"than 2 particle diameters ({4 * rmax:g} m) across", file=sys.stderr)
+    elif a.layout:
+        raise InputError(f"--layout {a.layout}: material {a.material} has no aggregates "
+                         "(give a concrete --material or --aggregates on)")
     T["aggregates"] = time.time() - t
+
+    # ---- notch, cut after the aggregates are placed: delete every particle whose disk
+    # reaches into the slot (aggregate particles included)
+    n_notch = 0
+    if spec.slot is not None:
+        cut = spec.slot.intersects(x, r)
+        n_notch = int(cut.sum())
+        x, r, plate = x[~cut], r[~cut], plate[~cut]
+        if agg_r.size:
+            st_cut = spec.slot.intersects(agg_c, agg_r)
+            n_agg_cut = int(st_cut.sum())
+        else:
+            n_agg_cut = 0
+    else:
+        n_agg_cut = 0
 
     # ---- phases
     t = time.time()
@@ -266,6 +353,7 @@ def generate(a, log=None):
                     grading, tree, rmin)
     st["pack"] = res.info
     st["notch_deleted"] = n_notch
+    st["aggregates_cut_by_notch"] = n_agg_cut
     st["floaters_deleted"] = n_floaters
     T["stats"] = time.time() - t
     geom = dict(spec.geom)
@@ -339,17 +427,25 @@ def statistics(a, spec, x, r, bonds, btype, gaps, typ, owner, agg_c, agg_r, agg_
                       "max": float(gaps.max()) if gaps.size else None,
                       "mean": float(gaps.mean()) if gaps.size else None}
     st["max_overlap"] = gb.max_overlap(tree, x, r)
+    cst = gb.contact_stats(tree, x, r, typ != gb.ATOM_PLATE)
+    st["contacts"] = cst
+    st["locked_in_mean_stress_over_Estar"] = gb.locked_in_mean_stress(
+        tree, x, r, spec.net_volume, dim)
     st["max_overlap_over_rmin"] = st["max_overlap"] / rmin
     st["max_wall_overlap"] = float((r - out.depth(x)).max())
     # aggregates
     if grading is not None:
         av = _vol(agg_r, dim)
+        # the volume the grading's fractions refer to: the whole outline when the notch is cut
+        # after the aggregates are placed, the net volume when they avoid it
+        ref_volume = spec.net_volume if a.aggregates_avoid_notch else out.volume
         st["aggregates"] = {
             "grading_source": grading.source,
             "target_total": grading.total,
-            "achieved_total_geometric": float(av.sum() / spec.net_volume),
+            "achieved_total_geometric": float(av.sum() / ref_volume),
             "achieved_total_particles": float(vp[owner >= 0].sum() / vp.sum()),
             "count": int(agg_r.size),
+            "reference_volume": ref_volume,
             "clearance": None,
             "classes": agg_report,
         }
@@ -436,6 +532,13 @@ def build_parser():
         g.add_argument("--seed", type=int, default=1, help="random seed (numpy Generator)")
         g.add_argument("--rmin", type=float, default=0.25e-3, help="smallest particle radius (m)")
         g.add_argument("--rmax", type=float, default=0.5e-3, help="largest particle radius (m)")
+        g.add_argument("--radius-dist", choices=RADIUS_DISTRIBUTIONS, default="number",
+                       help="radius distribution between rmin and rmax: 'number' = uniform in "
+                            "number; 'volume' = equal solid area (volume) per radius interval "
+                            "(number density ~ r^-dim; more small particles, a finer mean)")
+        g.add_argument("--count", type=int, default=None,
+                       help="pack exactly this many particles (the packing fraction follows "
+                            "from the drawn radii) instead of filling --phi")
         g.add_argument("--phi", type=float, default=0.83,
                        help="target packing fraction (area of the disks drawn / specimen area); "
                             "jamming of this packing is near 0.835-0.84, above it overlaps remain "
@@ -477,6 +580,12 @@ def build_parser():
                        help="scale the reference grading to this maximum aggregate size (m)")
         m.add_argument("--agg-fraction", type=float, default=None,
                        help="total aggregate volume fraction (rescales the class fractions)")
+        m.add_argument("--layout", default=None,
+                       help="reuse the aggregate layout of another specimen: its OUT.json or a "
+                            "CSV with columns x,y[,z],R[,class] (m); no aggregates are placed")
+        m.add_argument("--aggregates-avoid-notch", action="store_true",
+                       help="keep aggregates clear of the notch (default: as the study, the "
+                            "notch is cut after the aggregates are placed and may cut one)")
         m.add_argument("--agg-clearance", type=float, default=None,
                        help="minimum gap between two aggregates and between an aggregate and the "
                             "specimen surface or notch (m); default 2*rmin")
@@ -487,13 +596,14 @@ def build_parser():
     sp.add_argument("--size", choices=sorted(BEAMS), default="D1", help="beam by name")
     sp.add_argument("--depth", type=float, default=None, help="any depth D (m), overrides --size")
     sp.add_argument("--notch-width", type=float, default=None,
-                    help="notch slot width (m); default 4*rmax (two largest particle diameters)")
+                    help="notch slot width (m); default 2 mm (x --scale), independent of the "
+                         "particle radii")
     sp.add_argument("--notch-depth-ratio", type=float, default=None, help="a0/D (default 0.2)")
     sp = common(sub.add_parser("notched40", help="notched 40 mm mortar beam: W 40, length 160, "
                                                  "notch 0.2W, span 2.5W",
                                formatter_class=argparse.ArgumentDefaultsHelpFormatter))
     sp.add_argument("--notch-width", type=float, default=None,
-                    help="notch slot width (m); default 4*rmax")
+                    help="notch slot width (m); default 2 mm (x --scale)")
     sp.add_argument("--notch-depth-ratio", type=float, default=None, help="a0/W (default 0.2)")
     common(sub.add_parser("prism", help="40 x 160 mortar prism for bending, span 100",
                           formatter_class=argparse.ArgumentDefaultsHelpFormatter))
@@ -538,7 +648,10 @@ def run(argv=None):
 
 
 def main(argv=None):
-    run(argv)
+    try:
+        run(argv)
+    except InputError as e:
+        return cli_error("generate", e)
     return 0
 
 

@@ -1,0 +1,253 @@
+#!/usr/bin/python3
+"""Reproduce the study's model values with its own parameter sets (potentials/*.params,
+unchanged): generate each calibration specimen at the study's radii with a chosen
+packing procedure, run its deck with a chosen loading protocol over several seeds, and
+record every run.
+
+    validation/reproduce.py run  --procedure NAME [--tests a,b] [--seeds 1,2,3] [--jobs 2]
+    validation/reproduce.py table [--procedure NAME ...]   # -> validation/reproduction.csv
+
+A procedure is a named set of generator options (PROCEDURES below) plus the deck's
+protocol; `run` appends one row per run and quantity to validation/reproduction_runs.csv
+(with the command lines that made it) and keeps the run folders in out/reproduction/.
+`table` writes validation/reproduction.csv: mean and sample sd over the seeds of each
+(procedure, test, quantity), next to the study's model value (validation/study_model.csv).
+Runs are independent single-rank LAMMPS processes, `--jobs` of them at a time (on a 2-core
+machine two 1-rank runs give more runs per hour than one 2-rank run).
+"""
+import argparse
+import csv
+import os
+import shlex
+import statistics
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+#: decks, generator and material files are read from RUN_ROOT (default: this checkout);
+#: set CDEM_RUN_ROOT to a frozen copy to keep edits of the working tree out of long runs
+RUN_ROOT = os.environ.get("CDEM_RUN_ROOT", ROOT)
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from cdem import lammps_io  # noqa: E402
+
+PY = "/usr/bin/python3"
+RUNS_CSV = os.path.join(HERE, "reproduction_runs.csv")
+TABLE_CSV = os.path.join(HERE, "reproduction.csv")
+STUDY_CSV = os.path.join(HERE, "study_model.csv")
+RUN_FIELDS = ["procedure", "material", "test", "quantity", "unit", "seed", "value", "natoms",
+              "packing_fraction", "steps", "wall_s", "stop_reason", "generate_command",
+              "lammps_command"]
+
+#: packing procedures: generator options (the study's radii are per test below)
+PROCEDURES = {
+    # stress-free packing, radii uniform in number, phi 0.83 (the project's default)
+    "number083": dict(gen=["--radius-dist", "number", "--phi", "0.83"], protocol="study"),
+    # stress-free packing, equal solid area per radius interval, phi 0.83
+    "volume083": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study"),
+}
+
+#: test -> material, test name, generator arguments, deck, deck variables, quantities
+#: (quantity name of validation/study_model.csv, results.txt key, scale, unit)
+R1 = ["--rmin", "0.5e-3", "--rmax", "0.75e-3"]      # the first mortar's series
+R2 = ["--rmin", "0.25e-3", "--rmax", "0.5e-3"]      # the size-effect series (M02, C10)
+TESTS = {
+    "first_mortar_compression": dict(
+        material="first_mortar", test="compression", params="modified_mortar",
+        gen=["rect", "--width", "0.04", "--height", "0.04"] + R1, deck="in.compression",
+        vars=["-var", "specimen", "cube40"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa"),
+           ("poisson", "poisson", 1.0, "-")]),
+    "first_mortar_direct_tension": dict(
+        material="first_mortar", test="direct_tension", params="modified_mortar",
+        gen=["tension"] + R1, deck="in.tension", vars=[],
+        q=[("strength", "strength", 1e-6, "MPa"),
+           ("displacement_at_peak", "disp_at_peak", 1e6, "um")]),
+    "concrete16_compression": dict(
+        material="concrete16", test="compression", params="concrete16",
+        gen=["cylinder"] + R1, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
+    "concrete16_brazilian": dict(
+        material="concrete16", test="brazilian", params="concrete16",
+        gen=["disc"] + R1, deck="in.brazilian", vars=[],
+        q=[("strength", "strength", 1e-6, "MPa")]),
+    "M02_compression_cube40": dict(
+        material="M02", test="compression_cube40", params="M02",
+        gen=["rect", "--width", "0.04", "--height", "0.04"] + R2, deck="in.compression",
+        vars=["-var", "specimen", "cube40"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube40", "E", 1e-9, "GPa")]),
+    "M02_compression_cylinder110x220": dict(
+        material="M02", test="compression_cylinder110x220", params="M02",
+        gen=["cylinder"] + R2, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
+    "M02_bending_prism40x40x160": dict(
+        material="M02", test="bending_prism40x40x160", params="M02",
+        gen=["prism"] + R2, deck="in.prism_bending", vars=[],
+        q=[("peak_force", "peak_force", 1e-3, "kN")]),
+    "C10_compression_cylinder110x220": dict(
+        material="C10", test="compression_cylinder110x220", params="C10",
+        gen=["cylinder"] + R2, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
+    "C10_brazilian": dict(
+        material="C10", test="brazilian", params="C10",
+        gen=["disc"] + R2, deck="in.brazilian", vars=[],
+        q=[("strength", "strength", 1e-6, "MPa")]),
+}
+
+
+def lmp_path():
+    cache = os.path.join(ROOT, "build", "CMakeCache.txt")
+    if os.environ.get("CDEM_LMP"):
+        return os.environ["CDEM_LMP"]
+    with open(cache) as fh:
+        for line in fh:
+            if line.startswith("CDEM_LMP:FILEPATH="):
+                return line.split("=", 1)[1].strip()
+    raise RuntimeError("no lmp: run tools/build.sh first")
+
+
+def one_run(name, proc, seed, lmp, outroot, extra_vars):
+    t = TESTS[name]
+    p = PROCEDURES[proc]
+    d = os.path.join(outroot, proc, f"{name}_s{seed}")
+    os.makedirs(d, exist_ok=True)
+    spec = os.path.join(d, "specimen")
+    gcmd = ([PY, os.path.join(RUN_ROOT, "tools", "generate")] + t["gen"] + p["gen"]
+            + ["--material", t["params"], "--seed", str(seed), "-q", "-o", spec])
+    if not os.path.exists(spec + ".data"):
+        subprocess.run(gcmd, check=True, cwd=ROOT)
+    lcmd = ([lmp, "-in", os.path.join(RUN_ROOT, "examples", "calibration", t["deck"]),
+             "-var", "root", RUN_ROOT, "-var", "data", spec, "-var", "outdir", d,
+             "-var", "material", t["params"], "-var", "protocol", p["protocol"],
+             "-var", "dumps", "0"] + t["vars"] + extra_vars
+            + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
+    t0 = time.time()
+    r = subprocess.run(lcmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wall = time.time() - t0
+    rows = []
+    res_path = os.path.join(d, "results.txt")
+    if r.returncode != 0 or not os.path.exists(res_path):
+        print(f"[reproduce] {proc} {name} seed {seed}: FAILED (exit {r.returncode}), see {d}",
+              flush=True)
+        return rows
+    res = lammps_io.read_keyvalue(res_path)
+    import json
+    with open(spec + ".json") as fh:
+        st = json.load(fh)["stats"]
+    def rel(c):   # paths relative to the checkout, lmp as "lmp"
+        out = []
+        for x in c:
+            for base in (RUN_ROOT, ROOT):
+                if x.startswith(base + "/"):
+                    x = os.path.relpath(x, base)
+                    break
+                if x == base:
+                    x = "."
+                    break
+            out.append(shlex.quote("lmp" if x == lmp else x))
+        return " ".join(out)
+    for qname, key, sc, unit in t["q"]:
+        v = res.get(key)
+        rows.append(dict(procedure=proc, material=t["material"], test=t["test"], quantity=qname,
+                         unit=unit, seed=seed,
+                         value="" if v is None else "%.6g" % (float(v) * sc),
+                         natoms=st["natoms"], packing_fraction="%.4f" % st["packing_fraction"],
+                         steps=res.get("steps", ""), wall_s="%.0f" % wall,
+                         stop_reason=res.get("stop_reason", ""),
+                         generate_command=rel(gcmd), lammps_command=rel(lcmd)))
+    print(f"[reproduce] {proc} {name} seed {seed}: "
+          + ", ".join(f"{x['quantity']} {x['value']} {x['unit']}" for x in rows)
+          + f" ({st['natoms']} particles, {wall:.0f} s)", flush=True)
+    return rows
+
+
+def append_rows(rows):
+    new = not os.path.exists(RUNS_CSV)
+    with open(RUNS_CSV, "a", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=RUN_FIELDS)
+        if new:
+            w.writeheader()
+        for r in rows:
+            w.writerow(r)
+
+
+def cmd_run(a):
+    lmp = lmp_path()
+    tests = a.tests.split(",") if a.tests else list(TESTS)
+    for t in tests:
+        if t not in TESTS:
+            raise SystemExit(f"unknown test {t!r}: use {', '.join(TESTS)}")
+    for p in a.procedure:
+        if p not in PROCEDURES:
+            raise SystemExit(f"unknown procedure {p!r}: use {', '.join(PROCEDURES)}")
+    seeds = [int(s) for s in a.seeds.split(",")]
+    jobs = [(t, p, s) for t in tests for p in a.procedure for s in seeds]
+    extra = []
+    for kv in a.var or []:
+        k, v = kv.split("=", 1)
+        extra += ["-var", k, v]
+    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        futs = [ex.submit(one_run, t, p, s, lmp, a.out, extra) for t, p, s in jobs]
+        for f in futs:
+            append_rows(f.result())
+    return 0
+
+
+def cmd_table(a):
+    with open(RUNS_CSV) as fh:
+        runs = list(csv.DictReader(fh))
+    study = {}
+    with open(STUDY_CSV) as fh:
+        for r in csv.DictReader(fh):
+            study[(r["material"], r["test"], r["quantity"])] = r["study_model"]
+    groups = {}
+    for r in runs:
+        if a.procedure and r["procedure"] not in a.procedure:
+            continue
+        if r["value"] == "":
+            continue
+        k = (r["procedure"], r["material"], r["test"], r["quantity"], r["unit"])
+        groups.setdefault(k, {})[r["seed"]] = float(r["value"])   # the latest row per seed
+    out = []
+    for (proc, mat, test, q, unit), vals in sorted(groups.items()):
+        v = list(vals.values())
+        sm = study.get((mat, test, q), study.get((mat, "compression", q)) if q == "E" else None)
+        out.append(dict(material=mat, test=test, quantity=q, unit=unit, seeds=len(v),
+                        mean="%.4g" % statistics.mean(v),
+                        sd="%.2g" % statistics.stdev(v) if len(v) > 1 else "",
+                        study_model=sm or "", procedure=proc))
+    with open(TABLE_CSV, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["material", "test", "quantity", "unit", "seeds", "mean",
+                                           "sd", "study_model", "procedure"])
+        w.writeheader()
+        w.writerows(out)
+    for r in out:
+        dev = ""
+        if r["study_model"]:
+            dev = "%+.1f %%" % (100 * (float(r["mean"]) / float(r["study_model"]) - 1))
+        print(f"{r['procedure']:10s} {r['material']:13s} {r['test']:28s} {r['quantity']:22s} "
+              f"{r['mean']:>8s} +- {r['sd']:6s} {r['unit']:4s} (n {r['seeds']})  "
+              f"study {r['study_model']:6s} {dev}")
+    return 0
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--procedure", action="append", required=True)
+    r.add_argument("--tests", default=None)
+    r.add_argument("--seeds", default="1,2,3")
+    r.add_argument("--jobs", type=int, default=2)
+    r.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
+    r.add_argument("--var", action="append", help="NAME=VALUE passed to every deck")
+    t = sub.add_parser("table")
+    t.add_argument("--procedure", action="append")
+    a = p.parse_args(argv)
+    return cmd_run(a) if a.cmd == "run" else cmd_table(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
