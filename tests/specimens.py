@@ -15,7 +15,7 @@ SOFTENING = {1: "stiffness 24.5e9 13.84e9 1800 2000 30e-6 40e-6 0.5",
 
 
 def lattice(style, nx=10, ny=10, two_phase=False, coeffs=None, pair=True, newton_bond="off",
-            style_extra="", events=1, seed=1):
+            style_extra="", events=1, seed=1, newton_pair="on"):
     """Deck text up to (not including) the loading: atoms, bonds, styles.
     Groups: bottom, top (one row each), inner.  Bond types as in the generator:
     1 in phase 1, 2 across the phases (ITZ), 3 inside phase 2 (x > centre when two_phase)."""
@@ -43,7 +43,7 @@ def lattice(style, nx=10, ny=10, two_phase=False, coeffs=None, pair=True, newton
 units si
 dimension 2
 boundary f f p
-newton on {newton_bond}
+newton {newton_pair} {newton_bond}
 atom_style bpm/sphere
 atom_modify map array
 comm_modify vel yes

@@ -6,6 +6,7 @@ record every run.
 
     validation/reproduce.py run  --procedure NAME [--tests a,b] [--seeds 1,2,3] [--jobs 2]
     validation/reproduce.py table [--procedure NAME ...]   # -> validation/reproduction.csv
+    validation/reproduce.py plot --procedure NAME [...] [--seed 1]   # -> validation/*.png
 
 A procedure is a named set of generator options (PROCEDURES below) plus the deck's
 protocol; `run` appends one row per run and quantity to validation/reproduction_runs.csv
@@ -233,6 +234,53 @@ def cmd_table(a):
     return 0
 
 
+def cmd_plot(a):
+    """One seed per test: stress (compression, tension) or splitting stress (Brazilian) or
+    force (bending) against the platen travel, for each procedure -> validation/*.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    tests = [t for t in TESTS if any(os.path.exists(os.path.join(a.out, p, f"{t}_s{a.seed}",
+                                                                  "curve.txt"))
+                                     for p in a.procedure)]
+    if not tests:
+        raise SystemExit("no run folders to plot")
+    n = len(tests)
+    fig, axs = plt.subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
+    for ax, t in zip(axs[0], tests):
+        for p in a.procedure:
+            d = os.path.join(a.out, p, f"{t}_s{a.seed}")
+            if not os.path.exists(os.path.join(d, "curve.txt")):
+                continue
+            c = lammps_io.read_columns(os.path.join(d, "curve.txt"))
+            m = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
+            deck = TESTS[t]["deck"]
+            if deck in ("in.compression", "in.tension"):
+                y = c["force"] / (float(m["W"]) * float(m["b"])) * 1e-6
+                x = c["disp"] / float(m["H"]) * 1e3
+                ax.set_xlabel("platen strain (1e-3)")
+                ax.set_ylabel("stress (MPa)")
+            elif deck == "in.brazilian":
+                y = 2 * c["force"] / (3.141592653589793 * float(m.get("D", m.get("H"))) * float(m["b"])) * 1e-6
+                x = c["disp"] * 1e3
+                ax.set_xlabel("platen travel (mm)")
+                ax.set_ylabel("2F/(pi D b) (MPa)")
+            else:
+                y = c["force"] * 1e-3
+                x = c["disp"] * 1e6
+                ax.set_xlabel("platen travel (um)")
+                ax.set_ylabel("force (kN)")
+            ax.plot(x, y, label=p)
+        ax.set_title(t.replace("_", " "), fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = os.path.join(HERE, f"reproduction_curves_seed{a.seed}.png")
+    fig.savefig(path, dpi=110)
+    print(path)
+    return 0
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -245,8 +293,12 @@ def main(argv=None):
     r.add_argument("--var", action="append", help="NAME=VALUE passed to every deck")
     t = sub.add_parser("table")
     t.add_argument("--procedure", action="append")
+    g = sub.add_parser("plot")
+    g.add_argument("--procedure", action="append", required=True)
+    g.add_argument("--seed", type=int, default=1)
+    g.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
     a = p.parse_args(argv)
-    return cmd_run(a) if a.cmd == "run" else cmd_table(a)
+    return {"run": cmd_run, "table": cmd_table, "plot": cmd_plot}[a.cmd](a)
 
 
 if __name__ == "__main__":
