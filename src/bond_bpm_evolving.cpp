@@ -1,4 +1,8 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: common adapter for BPM bond styles with evolving history
 ------------------------------------------------------------------------- */
 
@@ -17,18 +21,42 @@
 #include "output.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 using namespace LAMMPS_NS;
 
 BondBPMEvolving::BondBPMEvolving(LAMMPS *_lmp) :
     BondBPM(_lmp), thickness(0.0), dim(3), nstate(0), id_fix_events(nullptr),
     fix_events(nullptr), events_every(0), damage_flag(0), index_damage(-1), id_fix_damage(nullptr),
+    restart_settings_read(0), dt_checked(-1.0), nref_bad(0), ref_worst(0.0), ref_worst_r0(0.0),
     synced_step(-1)
 {
   for (double &c : counters) c = 0.0;
+  ref_worst_tags[0] = ref_worst_tags[1] = 0;
   update_flag = 1;    // history evolves every step
+  comm_reverse = 3;   // check_time_step with newton_bond on: stiffness sums of ghost atoms
+}
+
+/* ----------------------------------------------------------------------
+   bond styles (and nhistory) that wrote the restart file(s) read since the
+   last run setup, per LAMMPS instance: names the writer when the history of
+   this style is missing (check_restart_history)
+------------------------------------------------------------------------- */
+
+static std::map<const LAMMPS *, std::vector<std::string>> &restart_writers()
+{
+  static std::map<const LAMMPS *, std::vector<std::string>> writers;
+  return writers;
+}
+
+std::string BondBPMEvolving::label() const
+{
+  if (force->bond_style && utils::strmatch(force->bond_style, "^hybrid"))
+    return fmt::format("{} (sub-style of bond_style {})", sname, force->bond_style);
+  return sname;
 }
 
 BondBPMEvolving::~BondBPMEvolving()
@@ -46,7 +74,7 @@ int BondBPMEvolving::parse_keyword(int narg, char **arg, int iarg)
     if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "bond_style thickness", error);
     thickness = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
     if (!(thickness > 0.0))
-      error->all(FLERR, "Bond style {}: thickness t = {} must be > 0", force->bond_style,
+      error->all(FLERR, "Bond style {}: thickness t = {} must be > 0", label(),
                  thickness);
     return 2;
   }
@@ -56,7 +84,7 @@ int BondBPMEvolving::parse_keyword(int narg, char **arg, int iarg)
     id_fix_events = utils::strdup(arg[iarg + 1]);
     events_every = utils::inumeric(FLERR, arg[iarg + 2], false, lmp);
     if (events_every <= 0)
-      error->all(FLERR, "Bond style {}: events every N = {} must be > 0", force->bond_style,
+      error->all(FLERR, "Bond style {}: events every N = {} must be > 0", label(),
                  events_every);
     return 3;
   }
@@ -78,18 +106,11 @@ void BondBPMEvolving::settings(int narg, char **arg)
     const int iarg = leftover_iarg[i];
     const int used = parse_keyword(narg, arg, iarg);
     if (used == 0)
-      error->all(FLERR, "Bond style {}: unknown keyword {}", force->bond_style, arg[iarg]);
+      error->all(FLERR, "Bond style {}: unknown keyword {}", label(), arg[iarg]);
     i += used;
   }
 
-  if (id_fix_events) {
-    auto ifix = modify->get_fix_by_id(id_fix_events);
-    if (!ifix)
-      ifix = modify->add_fix(
-          fmt::format("{} all STORE/LOCAL {} {}", id_fix_events, events_every, NEVENT));
-    fix_events = dynamic_cast<FixStoreLocal *>(ifix);
-    if (!fix_events) error->all(FLERR, "Fix {} exists and is not STORE/LOCAL", id_fix_events);
-  }
+  make_fixes();
   if (damage_flag) {
     int flag, cols;
     index_damage = atom->find_custom(id_fix_damage, flag, cols);
@@ -101,6 +122,18 @@ void BondBPMEvolving::settings(int narg, char **arg)
   }
 }
 
+void BondBPMEvolving::make_fixes()
+{
+  if (id_fix_events) {
+    auto ifix = modify->get_fix_by_id(id_fix_events);
+    if (!ifix)
+      ifix = modify->add_fix(
+          fmt::format("{} all STORE/LOCAL {} {}", id_fix_events, events_every, NEVENT));
+    fix_events = dynamic_cast<FixStoreLocal *>(ifix);
+    if (!fix_events) error->all(FLERR, "Fix {} exists and is not STORE/LOCAL", id_fix_events);
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 void BondBPMEvolving::init_style()
@@ -109,21 +142,29 @@ void BondBPMEvolving::init_style()
 
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag || !atom->rmass_flag)
     error->all(FLERR, "Bond style {} requires an atom style with radius, rmass, omega and "
-               "torque (e.g. bpm/sphere)", force->bond_style);
+               "torque (e.g. bpm/sphere)", label());
   if (comm->ghost_velocity == 0)
     error->all(FLERR, "Bond style {} requires ghost atoms store velocity (comm_modify vel yes)",
-               force->bond_style);
+               label());
   dim = domain->dimension;
   if (dim == 2 && !(thickness > 0.0))
     error->all(FLERR, "Bond style {} in 2D needs the out-of-plane thickness: add "
-               "'thickness t' to bond_style (t = {} now)", force->bond_style, thickness);
+               "'thickness t' to bond_style (t = {} now)", label(), thickness);
   if (damage_flag) {
     int flag, cols;
     index_damage = atom->find_custom(id_fix_damage, flag, cols);
+    if (index_damage < 0 && restart_settings_read) {
+      // settings from a restart file: the per-atom values are restored from it here,
+      // while the restart file's fix info is still held (until Modify::init)
+      modify->add_fix(fmt::format("CDEM_DAMAGE_{} all property/atom d_{}", id_fix_damage,
+                                  id_fix_damage));
+      index_damage = atom->find_custom(id_fix_damage, flag, cols);
+    }
     if (index_damage < 0 || flag != 1 || cols != 0)
       error->all(FLERR, "Bond style {}: damage/atom {} is not a per-atom double",
-                 force->bond_style, id_fix_damage);
+                 label(), id_fix_damage);
   }
+  check_restart_history();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -162,7 +203,7 @@ void BondBPMEvolving::compute(int eflag, int vflag)
     kinematics(i1, i2, h + H_N, k);
     if (!bond_step(type, i1, i2, k, h, eflag)) {
       if (!break_flag)
-        error->one(FLERR, "Bond style {}: bond {}-{} broke with break no", force->bond_style,
+        error->one(FLERR, "Bond style {}: bond {}-{} broke with break no", label(),
                    atom->tag[i1], atom->tag[i2]);
       bondlist[n][2] = 0;
       process_broken(i1, i2);
@@ -173,6 +214,7 @@ void BondBPMEvolving::compute(int eflag, int vflag)
     if (sync_every_step) sync_history(n, i1, i2);
   }
   if (sync_every_step) synced_step = update->ntimestep;
+  if (update->setupflag) setup_checks();
 
   if (hybrid_flag) fix_bond_history->uncompress_history();
 }
@@ -249,6 +291,19 @@ double BondBPMEvolving::init_bond(int n, int i1, int i2)
   if (!(r > 0.0)) error->one(FLERR, "Bond atoms {} {} coincide", atom->tag[i1], atom->tag[i2]);
   h[H_R0] = r;
   for (int k = 0; k < 3; k++) h[H_N + k] = d[k] / r;
+  // reference state far from touching: counted once (a bond held by two ranks,
+  // newton_bond off, by the owner of its lower tag), reported at setup
+  const double rsum = atom->radius[i1] + atom->radius[i2];
+  const double dev = (r - rsum) / rsum;
+  if (std::fabs(dev) > REF_TOL && (force->newton_bond || i1 < atom->nlocal)) {
+    nref_bad++;
+    if (std::fabs(dev) > std::fabs(ref_worst)) {
+      ref_worst = dev;
+      ref_worst_r0 = r;
+      ref_worst_tags[0] = atom->tag[i1];
+      ref_worst_tags[1] = atom->tag[i2];
+    }
+  }
   init_state(neighbor->bondlist[n][2], i1, i2, h + H_STATE);
   sync_history(n, i1, i2);
   return r;
@@ -367,4 +422,266 @@ void BondBPMEvolving::set_damage(int i1, int i2, double d)
   const int nlocal = atom->nlocal;
   if (i1 < nlocal && d > dmg[i1]) dmg[i1] = d;
   if (i2 < nlocal && d > dmg[i2]) dmg[i2] = d;
+}
+
+/* ----------------------------------------------------------------------
+   restart files, as LAMMPS' BPM styles: write_restart = BondBPM's overlay
+   flag + settings + per-type coefficients; bond_style hybrid writes the
+   settings only.  The settings block starts with RESTART_MAGIC; a file
+   without it (written before the styles stored their settings) is read as
+   before: nothing more is read and bond_style/bond_coeff must be given again.
+------------------------------------------------------------------------- */
+
+void BondBPMEvolving::write_string(FILE *fp, const std::string &str) const
+{
+  const int n = str.size() + 1;
+  fwrite(&n, sizeof(int), 1, fp);
+  fwrite(str.c_str(), sizeof(char), n, fp);
+}
+
+std::string BondBPMEvolving::read_string(FILE *fp) const
+{
+  int n = 0;
+  if (comm->me == 0) utils::sfread(FLERR, &n, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&n, 1, MPI_INT, 0, world);
+  if (n <= 0 || n > 4096) error->all(FLERR, "Bond style {}: corrupt restart file", label());
+  std::vector<char> buf(n);
+  if (comm->me == 0) utils::sfread(FLERR, buf.data(), sizeof(char), n, fp, nullptr, error);
+  MPI_Bcast(buf.data(), n, MPI_CHAR, 0, world);
+  buf[n - 1] = '\0';
+  return std::string(buf.data());
+}
+
+void BondBPMEvolving::write_restart(FILE *fp)
+{
+  BondBPM::write_restart(fp);
+  write_restart_settings(fp);
+  write_coeffs(fp);
+}
+
+void BondBPMEvolving::read_restart(FILE *fp)
+{
+  BondBPM::read_restart(fp);
+  read_restart_settings(fp);
+  if (!restart_settings_read) return;    // old file: settings and coefficients not stored
+  read_coeffs(fp);
+  max_stretch = std::max(max_stretch, 1.5);    // as coeff()
+}
+
+void BondBPMEvolving::write_restart_settings(FILE *fp)
+{
+  const int head[3] = {RESTART_MAGIC, RESTART_VERSION, nhistory};
+  fwrite(head, sizeof(int), 3, fp);
+  write_string(fp, sname);
+  const int flags[5] = {overlay_flag, break_flag, events_every, damage_flag, id_fix_events ? 1 : 0};
+  fwrite(flags, sizeof(int), 5, fp);
+  fwrite(&thickness, sizeof(double), 1, fp);
+  write_string(fp, id_fix_events ? id_fix_events : "");
+  write_string(fp, id_fix_damage ? id_fix_damage : "");
+  write_style_settings(fp);
+}
+
+void BondBPMEvolving::read_restart_settings(FILE *fp)
+{
+  // peek at the marker; a file without it is left where it was
+  int head[3] = {0, 0, 0};
+  if (comm->me == 0) {
+    const long pos = ftell(fp);
+    if (fread(head, sizeof(int), 1, fp) != 1 || head[0] != RESTART_MAGIC) {
+      head[0] = 0;
+      fseek(fp, pos, SEEK_SET);
+    } else {
+      utils::sfread(FLERR, head + 1, sizeof(int), 2, fp, nullptr, error);
+    }
+  }
+  MPI_Bcast(head, 3, MPI_INT, 0, world);
+  if (head[0] != RESTART_MAGIC) {
+    if (comm->me == 0)
+      error->warning(FLERR, "Bond style {}: the restart file stores no settings or coefficients "
+                     "of this style (older file): give bond_style and bond_coeff again", label());
+    return;
+  }
+  if (head[1] != RESTART_VERSION)
+    error->all(FLERR, "Bond style {}: restart file settings version {}, this build reads {}",
+               label(), head[1], RESTART_VERSION);
+  const std::string writer = read_string(fp);
+  if (writer != sname)
+    error->all(FLERR, "Bond style {}: the restart file settings are those of bond style {}",
+               label(), writer);
+  if (head[2] != nhistory)
+    error->all(FLERR, "Bond style {}: the restart file was written by a build of {} with {} "
+               "history values per bond, this build has {}: its bond state cannot be read. "
+               "Continue with the build that wrote it", label(), writer, head[2], nhistory);
+  restart_writers()[lmp].push_back(fmt::format("{} (nhistory {})", writer, head[2]));
+
+  int flags[5];
+  if (comm->me == 0) utils::sfread(FLERR, flags, sizeof(int), 5, fp, nullptr, error);
+  MPI_Bcast(flags, 5, MPI_INT, 0, world);
+  overlay_flag = flags[0];
+  break_flag = flags[1];
+  events_every = flags[2];
+  damage_flag = flags[3];
+  if (comm->me == 0) utils::sfread(FLERR, &thickness, sizeof(double), 1, fp, nullptr, error);
+  MPI_Bcast(&thickness, 1, MPI_DOUBLE, 0, world);
+  const std::string ev = read_string(fp), dmg = read_string(fp);
+  delete[] id_fix_events;
+  id_fix_events = (flags[4] && !ev.empty()) ? utils::strdup(ev) : nullptr;
+  delete[] id_fix_damage;
+  id_fix_damage = (damage_flag && !dmg.empty()) ? utils::strdup(dmg) : nullptr;
+  if (!id_fix_damage) damage_flag = 0;
+  read_style_settings(fp);
+  restart_settings_read = 1;
+  // the events fix now, so that dumps and computes can refer to it before the first run;
+  // the damage/atom property is restored in init_style (its values come with the atoms)
+  make_fixes();
+}
+
+/* ----------------------------------------------------------------------
+   setup checks: rank 0 prints, once
+------------------------------------------------------------------------- */
+
+void BondBPMEvolving::setup_checks()
+{
+  check_time_step();
+  report_reference();
+  restart_writers().erase(lmp);    // the restart file(s) read before this run are dealt with
+}
+
+void BondBPMEvolving::check_restart_history()
+{
+  // a restart file was read since the last run (its per-atom fix data is still held)
+  // but none of it was the history of this style: the bonds start from a reset state
+  if (modify->nfix_restart_peratom <= 0 || !fix_bond_history || fix_bond_history->restart_reset)
+    return;
+  bigint nb_local = 0, nb = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      const int type = atom->bond_type[i][m];
+      if (type > 0 && type <= atom->nbondtypes && setflag[type]) nb_local++;
+    }
+  MPI_Allreduce(&nb_local, &nb, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (!force->newton_bond) nb /= 2;
+  if (nb == 0 || comm->me != 0) return;
+  std::string by;
+  for (const auto &w : restart_writers()[lmp])
+    if (!utils::strmatch(w, "^" + sname + " ")) by += (by.empty() ? "" : ", ") + w;
+  error->warning(FLERR, "Bond style {}: the restart file holds no bond history of this style{}: "
+                 "the state of its {} bonds is RESET (reference length and normal at the current "
+                 "positions, no damage, no stored forces)", label(),
+                 by.empty() ? "" : " (its bonds were written by bond style " + by + ")", nb);
+}
+
+void BondBPMEvolving::check_time_step()
+{
+  // dt_c = min_i sqrt(m_i / K_i), K_i = sum of the normal stiffnesses of the bonds
+  // of particle i (this style's bonds only: contacts and other styles add more)
+  if (update->whichflag != 1) return;    // minimisation: no time step
+  const double dt = update->dt;
+  if (dt == dt_checked) return;
+  dt_checked = dt;
+
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int newton_bond = force->newton_bond;
+  ksum.assign(nall, 0.0);
+  kstiff.assign(nall, 0.0);
+  ktype.assign(nall, 0.0);
+  int **bondlist = neighbor->bondlist;
+  for (int n = 0; n < neighbor->nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    const int i1 = bondlist[n][0], i2 = bondlist[n][1];
+    const double k = normal_stiffness(type, i1, i2);
+    for (const int i : {i1, i2}) {
+      if (!newton_bond && i >= nlocal) continue;
+      ksum[i] += k;
+      if (k > kstiff[i]) {
+        kstiff[i] = k;
+        ktype[i] = type;
+      }
+    }
+  }
+  if (newton_bond) comm->reverse_comm(this);
+
+  struct {
+    double value;
+    int rank;
+  } mine = {0.0, comm->me}, worst;
+  int iw = -1;
+  double *rmass = atom->rmass;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(ksum[i] > 0.0) || !(rmass[i] > 0.0)) continue;
+    const double q = dt * sqrt(ksum[i] / rmass[i]);    // dt / dt_c,i
+    if (q > mine.value) {
+      mine.value = q;
+      iw = i;
+    }
+  }
+  MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  if (!(worst.value > DT_WARN)) return;
+  double info[4] = {0.0, 0.0, 0.0, 0.0};    // tag, m, K, bond type
+  if (comm->me == worst.rank && iw >= 0) {
+    info[0] = atom->tag[iw];
+    info[1] = rmass[iw];
+    info[2] = ksum[iw];
+    info[3] = ktype[iw];
+  }
+  MPI_Bcast(info, 4, MPI_DOUBLE, worst.rank, world);
+  if (comm->me == 0)
+    error->warning(FLERR, "Bond style {}: time step {:.6g} s is {:.3g} x the stable estimate "
+                   "dt_c = sqrt(m/K) = {:.6g} s of its bonds (particle {}: m = {:.6g} kg, K = "
+                   "{:.6g} N/m summed over its bonds, stiffest bond type {}); warning above "
+                   "{:.3g} dt_c (contacts add stiffness not counted here)", label(), dt,
+                   worst.value, dt / worst.value, (tagint) info[0], info[1], info[2],
+                   (int) info[3], DT_WARN);
+}
+
+int BondBPMEvolving::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = ksum[i];
+    buf[m++] = kstiff[i];
+    buf[m++] = ktype[i];
+  }
+  return m;
+}
+
+void BondBPMEvolving::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int ii = 0; ii < n; ii++) {
+    const int j = list[ii];
+    ksum[j] += buf[m++];
+    const double k = buf[m++], t = buf[m++];
+    if (k > kstiff[j]) {
+      kstiff[j] = k;
+      ktype[j] = t;
+    }
+  }
+}
+
+void BondBPMEvolving::report_reference()
+{
+  // bonds that took their reference state since the last report, far from touching
+  bigint nbad = 0;
+  MPI_Allreduce(&nref_bad, &nbad, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nbad > 0) {
+    struct {
+      double value;
+      int rank;
+    } mine = {std::fabs(ref_worst), comm->me}, worst;
+    MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+    double info[4] = {ref_worst, ref_worst_r0, (double) ref_worst_tags[0],
+                      (double) ref_worst_tags[1]};
+    MPI_Bcast(info, 4, MPI_DOUBLE, worst.rank, world);
+    if (comm->me == 0)
+      error->warning(FLERR, "Bond style {}: {} bond(s) took their reference (stress-free) state "
+                     "at an overlap or gap larger than {:.3g} (R_i + R_j); largest: {} of "
+                     "{:.3g} (R_i + R_j), bond {}-{} with r0 = {:.6g}", label(), nbad, REF_TOL,
+                     info[0] < 0.0 ? "overlap" : "gap", std::fabs(info[0]), (tagint) info[2],
+                     (tagint) info[3], info[1]);
+  }
+  nref_bad = 0;
+  ref_worst = ref_worst_r0 = 0.0;
+  ref_worst_tags[0] = ref_worst_tags[1] = 0;
 }

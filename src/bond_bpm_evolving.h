@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: common adapter for BPM bond styles whose per-bond state
    evolves every step (incremental parallel bond, softening bond).
 
@@ -13,7 +17,12 @@
      single(), compute bond/local, write_restart and migration see it;
    - failure and softening events (a FixStoreLocal with 9 columns) and
      global counters read by compute bpm/failures;
-   - application of forces and torques, energy/virial tally.
+   - application of forces and torques, energy/virial tally;
+   - restart files: settings and per-type coefficients (write_restart,
+     read_restart, *_restart_settings), so read_restart needs no bond_style
+     or bond_coeff; a restart of another bond style is detected;
+   - setup checks (rank 0 warnings): time step against the stable estimate
+     of the bonds, bonds whose reference state was set far from touching.
    It is not a style itself.
 ------------------------------------------------------------------------- */
 
@@ -22,6 +31,9 @@
 
 #include "bond_bpm.h"
 #include "cdem_vec.h"
+
+#include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -37,7 +49,22 @@ class BondBPMEvolving : public BondBPM {
   void compute(int, int) override;
   void init_style() override;
   void settings(int, char **) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
   static constexpr int NEVENT = 9;    // time id1 id2 x y z mode energy mix
+
+  // setup checks (doc/bond_bpm_*.md, "Restart, fix_modify, ..."):
+  // warn when dt > DT_WARN sqrt(m_i / K_i) for some particle i (K_i: sum of the
+  // normal stiffnesses of its bonds), and when a bond takes its reference state at
+  // |r0 - (R_i + R_j)| > REF_TOL (R_i + R_j)
+  static constexpr double DT_WARN = 1.2;
+  static constexpr double REF_TOL = 0.05;
+  static constexpr int RESTART_MAGIC = 0x43444d31;    // marks our restart settings block
+  static constexpr int RESTART_VERSION = 1;
 
  protected:
   static constexpr int H_R0 = 0, H_N = 1, H_STATE = 4;    // history layout
@@ -74,6 +101,33 @@ class BondBPMEvolving : public BondBPM {
   void kinematics(int i1, int i2, const double *n_old, Kinematics &k);
   // rotate a stored vector carried by the bond frame into the new frame
   void carry(const Kinematics &k, double *v) const;
+
+  std::string sname;    // own style name (bpm/parallel, bpm/softening)
+  std::string label() const;    // sname, and the hybrid style it is a sub-style of
+
+  // restart: style-specific settings and per-type coefficients (rank 0 writes;
+  // read_* read on rank 0 and broadcast; read_coeffs allocates and sets setflag)
+  virtual void write_style_settings(FILE *) {}
+  virtual void read_style_settings(FILE *) {}
+  virtual void write_coeffs(FILE *) = 0;
+  virtual void read_coeffs(FILE *) = 0;
+  int restart_settings_read;    // 1 once read_restart_settings found our block
+  void make_fixes();            // events STORE/LOCAL fix (settings, read_restart)
+  void write_string(FILE *, const std::string &) const;
+  std::string read_string(FILE *) const;
+
+  // setup checks
+  virtual double normal_stiffness(int type, int i1, int i2) const = 0;    // N/m of one bond
+  void setup_checks();
+  void check_time_step();
+  void report_reference();
+  void check_restart_history();
+  double dt_checked;            // dt of the last time-step check
+  bigint nref_bad;              // local: bonds initialised far from touching, since the last report
+  double ref_worst;             // local: signed relative deviation of the worst one
+  tagint ref_worst_tags[2];
+  double ref_worst_r0;
+  std::vector<double> ksum, kstiff, ktype;    // per-atom work arrays of check_time_step
 
   void order(int &i1, int &i2) const;
   double init_bond(int n, int i1, int i2);     // r0 and normal into history

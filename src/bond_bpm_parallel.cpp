@@ -1,10 +1,15 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: bond style bpm/parallel
 ------------------------------------------------------------------------- */
 
 #include "bond_bpm_parallel.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "fix_bond_history.h"
 #include "force.h"
@@ -21,6 +26,7 @@ using cdem::ParallelBondState;
 
 BondBPMParallel::BondBPMParallel(LAMMPS *_lmp) : BondBPMEvolving(_lmp), moments(1)
 {
+  sname = "bpm/parallel";
   nstate = ParallelBondState::size;
   nhistory = H_STATE + nstate;
   id_fix_bond_history = utils::strdup("HISTORY_BPM_PARALLEL");
@@ -83,6 +89,82 @@ void BondBPMParallel::coeff(int narg, char **arg)
   if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients");
   // bonds break by strength; the neighbor cutoff heuristic only needs a modest stretch
   max_stretch = std::max(max_stretch, 1.5);
+}
+
+/* ----------------------------------------------------------------------
+   restart: moments; per type the 9 coefficients as stored (angles in radians)
+------------------------------------------------------------------------- */
+
+void BondBPMParallel::write_style_settings(FILE *fp)
+{
+  fwrite(&moments, sizeof(int), 1, fp);
+}
+
+void BondBPMParallel::read_style_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &moments, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&moments, 1, MPI_INT, 0, world);
+}
+
+static constexpr int NPARALLEL = 9;
+
+static void pack(const cdem::ParallelBondParams &p, double *v)
+{
+  const double w[NPARALLEL] = {p.Eb, p.kappa_b, p.lambda, p.beta, p.sigma_t, p.C, p.phi, p.a, p.phi_r};
+  for (int k = 0; k < NPARALLEL; k++) v[k] = w[k];
+}
+
+static cdem::ParallelBondParams unpack(const double *v)
+{
+  cdem::ParallelBondParams p;
+  p.Eb = v[0];
+  p.kappa_b = v[1];
+  p.lambda = v[2];
+  p.beta = v[3];
+  p.sigma_t = v[4];
+  p.C = v[5];
+  p.phi = v[6];
+  p.a = v[7];
+  p.phi_r = v[8];
+  return p;
+}
+
+void BondBPMParallel::write_coeffs(FILE *fp)
+{
+  const int nt = atom->nbondtypes;
+  std::vector<double> v(NPARALLEL * nt, 0.0);
+  std::vector<int> set(nt, 0);
+  for (int t = 1; t <= nt; t++) {
+    set[t - 1] = setflag[t];
+    pack(params[t], &v[NPARALLEL * (t - 1)]);
+  }
+  fwrite(set.data(), sizeof(int), nt, fp);
+  fwrite(v.data(), sizeof(double), v.size(), fp);
+}
+
+void BondBPMParallel::read_coeffs(FILE *fp)
+{
+  if (!allocated) allocate();
+  const int nt = atom->nbondtypes;
+  std::vector<double> v(NPARALLEL * nt, 0.0);
+  std::vector<int> set(nt, 0);
+  if (comm->me == 0) {
+    utils::sfread(FLERR, set.data(), sizeof(int), nt, fp, nullptr, error);
+    utils::sfread(FLERR, v.data(), sizeof(double), v.size(), fp, nullptr, error);
+  }
+  MPI_Bcast(set.data(), nt, MPI_INT, 0, world);
+  MPI_Bcast(v.data(), v.size(), MPI_DOUBLE, 0, world);
+  for (int t = 1; t <= nt; t++) {
+    setflag[t] = set[t - 1];
+    if (setflag[t]) params[t] = unpack(&v[NPARALLEL * (t - 1)]);
+  }
+}
+
+double BondBPMParallel::normal_stiffness(int type, int i1, int i2) const
+{
+  const cdem::ParallelBondSection g =
+      cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
+  return g.kn * g.A;
 }
 
 void BondBPMParallel::init_state(int, int, int, double *state)

@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: bond style bpm/parallel
    Modified parallel bond (moment contribution factor, Coulomb shear
    strength with cap, residual friction); beta = 1, phi = 0 is the classic
@@ -34,6 +38,11 @@ class BondBPMParallel : public BondBPMEvolving {
 
   void allocate();
   int parse_keyword(int, char **, int) override;
+  void write_style_settings(FILE *) override;
+  void read_style_settings(FILE *) override;
+  void write_coeffs(FILE *) override;
+  void read_coeffs(FILE *) override;
+  double normal_stiffness(int type, int i1, int i2) const override;
   void init_state(int type, int i1, int i2, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;
 };

@@ -1,4 +1,8 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: bond style bpm/softening
 ------------------------------------------------------------------------- */
 
@@ -6,6 +10,7 @@
 
 #include "atom.h"
 #include "cdem_contact_law.h"
+#include "comm.h"
 #include "error.h"
 #include "fix_bond_history.h"
 #include "force.h"
@@ -21,6 +26,7 @@ using cdem::SofteningBondState;
 
 BondBPMSoftening::BondBPMSoftening(LAMMPS *_lmp) : BondBPMEvolving(_lmp), dtol(1e-6)
 {
+  sname = "bpm/softening";
   nstate = SofteningBondState::size;
   nhistory = H_STATE + nstate;
   id_fix_bond_history = utils::strdup("HISTORY_BPM_SOFTENING");
@@ -90,6 +96,72 @@ void BondBPMSoftening::coeff(int narg, char **arg)
   }
   if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients");
   max_stretch = std::max(max_stretch, 1.5);
+}
+
+/* ----------------------------------------------------------------------
+   restart: dtol; per type the form and the 7 coefficients as given
+------------------------------------------------------------------------- */
+
+void BondBPMSoftening::write_style_settings(FILE *fp)
+{
+  fwrite(&dtol, sizeof(double), 1, fp);
+}
+
+void BondBPMSoftening::read_style_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &dtol, sizeof(double), 1, fp, nullptr, error);
+  MPI_Bcast(&dtol, 1, MPI_DOUBLE, 0, world);
+}
+
+static constexpr int NSOFT = 7;
+
+void BondBPMSoftening::write_coeffs(FILE *fp)
+{
+  const int nt = atom->nbondtypes;
+  std::vector<double> v(NSOFT * nt, 0.0);
+  std::vector<int> set(2 * nt, 0);    // setflag, form
+  for (int t = 1; t <= nt; t++) {
+    const TypeCoeff &c = coeffs[t];
+    set[2 * (t - 1)] = setflag[t];
+    set[2 * (t - 1) + 1] = c.form;
+    const double w[NSOFT] = {c.kn_or_E, c.ks_or_kappa, c.Sn_or_sn, c.Ss_or_ss, c.ufn, c.ufs, c.mu};
+    for (int k = 0; k < NSOFT; k++) v[NSOFT * (t - 1) + k] = w[k];
+  }
+  fwrite(set.data(), sizeof(int), set.size(), fp);
+  fwrite(v.data(), sizeof(double), v.size(), fp);
+}
+
+void BondBPMSoftening::read_coeffs(FILE *fp)
+{
+  if (!allocated) allocate();
+  const int nt = atom->nbondtypes;
+  std::vector<double> v(NSOFT * nt, 0.0);
+  std::vector<int> set(2 * nt, 0);
+  if (comm->me == 0) {
+    utils::sfread(FLERR, set.data(), sizeof(int), set.size(), fp, nullptr, error);
+    utils::sfread(FLERR, v.data(), sizeof(double), v.size(), fp, nullptr, error);
+  }
+  MPI_Bcast(set.data(), set.size(), MPI_INT, 0, world);
+  MPI_Bcast(v.data(), v.size(), MPI_DOUBLE, 0, world);
+  for (int t = 1; t <= nt; t++) {
+    setflag[t] = set[2 * (t - 1)];
+    if (!setflag[t]) continue;
+    TypeCoeff &c = coeffs[t];
+    c.form = set[2 * (t - 1) + 1];
+    const double *w = &v[NSOFT * (t - 1)];
+    c.kn_or_E = w[0];
+    c.ks_or_kappa = w[1];
+    c.Sn_or_sn = w[2];
+    c.Ss_or_ss = w[3];
+    c.ufn = w[4];
+    c.ufs = w[5];
+    c.mu = w[6];
+  }
+}
+
+double BondBPMSoftening::normal_stiffness(int type, int i1, int i2) const
+{
+  return bond_params(type, i1, i2).kn;
 }
 
 void BondBPMSoftening::init_style()

@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: bond style bpm/softening
    Exponential-softening contact bond with an elliptic mixed-mode yield
    surface.  The law is cdem_softening_law.h; this class maps it onto
@@ -41,6 +45,11 @@ class BondBPMSoftening : public BondBPMEvolving {
 
   void allocate();
   int parse_keyword(int, char **, int) override;
+  void write_style_settings(FILE *) override;
+  void read_style_settings(FILE *) override;
+  void write_coeffs(FILE *) override;
+  void read_coeffs(FILE *) override;
+  double normal_stiffness(int type, int i1, int i2) const override;
   cdem::SofteningBondParams bond_params(int type, int i1, int i2) const;
   void init_state(int type, int i1, int i2, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;

@@ -1,6 +1,10 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: linear contact stiffness by the deformability method
-   (spec 01-physics.md 1.2).  No LAMMPS types.
+   (doc/theory/contact.md).  No LAMMPS types.
 
      k_n = E* A_c / L,   k_s = k_n / kappa*
      L   = R_i + R_j                 (particle-particle)

@@ -1,5 +1,9 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   concrete-dem: modified parallel bond kernel (spec 01-physics 1.3, 1.4).
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
+   concrete-dem: modified parallel bond kernel (doc/theory/parallel_bond.md#classic-parallel-bond, doc/theory/parallel_bond.md#modified-parallel-bond).
    Header-only, no LAMMPS types.  The LAMMPS adapter computes the geometry,
    rotates the stored vectors with the bond frame (cdem::rotate_with_frame)
    and calls update() once per bond and step.

@@ -1,5 +1,9 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   concrete-dem: exponential-softening contact bond (spec 1.5), kernel.
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
+   concrete-dem: exponential-softening contact bond (doc/theory/softening_bond.md), kernel.
    Header-only, no LAMMPS types.  The adapter computes the geometry (opening,
    tangential displacement increment, frame rotation of the stored vectors)
    and calls update() once per bond and step.

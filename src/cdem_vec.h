@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: small 3-vector helpers shared by the force-law kernels.
    No LAMMPS types: the kernels and their unit tests include only this.
 ------------------------------------------------------------------------- */

@@ -1,4 +1,8 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: compute bpm/failures
    vector: [1] tension failures, [2] shear failures, [3] bonds that started
    softening, [4] softening bonds broken, [5] energy released (J)

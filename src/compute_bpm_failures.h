@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: compute bpm/failures
    Global counts of bond failure and softening events of the bpm/parallel
    and bpm/softening bond styles (summed over ranks, and over the

@@ -48,6 +48,23 @@ PROCEDURES = {
     "number083": dict(gen=["--radius-dist", "number", "--phi", "0.83"], protocol="study"),
     # stress-free packing, equal solid area per radius interval, phi 0.83
     "volume083": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study"),
+    # ... with frictionless platens and supports (PFC walls carry the friction one gives them)
+    "volume083_mu0": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                          vars=["-var", "mu_plat", "0"]),
+    # bending supports: rollers / flat walls; the notch of generator 1.0 (4 rmax, aggregates
+    # clear of it) -- for the sensitivity study
+    "number083_roller": dict(gen=["--radius-dist", "number", "--phi", "0.83"], protocol="study",
+                             vars=["-var", "supports", "roller"]),
+    "number083_wall": dict(gen=["--radius-dist", "number", "--phi", "0.83"], protocol="study",
+                           vars=["-var", "supports", "wall"]),
+    "number083_roller_notch8": dict(gen=["--radius-dist", "number", "--phi", "0.83",
+                                         "--notch-width", "8e-3", "--aggregates-avoid-notch"],
+                                    protocol="study", vars=["-var", "supports", "roller"]),
+    "volume083_roller": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                             vars=["-var", "supports", "roller"]),
+    # ... with the bond gap tolerance halved (0.05 rmin)
+    "volume083_gap005": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.05"],
+                             protocol="study"),
 }
 
 #: test -> material, test name, generator arguments, deck, deck variables, quantities
@@ -57,43 +74,51 @@ R2 = ["--rmin", "0.25e-3", "--rmax", "0.5e-3"]      # the size-effect series (M0
 TESTS = {
     "first_mortar_compression": dict(
         material="first_mortar", test="compression", params="modified_mortar",
-        gen=["rect", "--width", "0.04", "--height", "0.04"] + R1, deck="in.compression",
+        gen=["rect", "--width", "0.04", "--height", "0.04"] + R1, deck="calibration/in.compression",
         vars=["-var", "specimen", "cube40"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa"),
            ("poisson", "poisson", 1.0, "-")]),
     "first_mortar_direct_tension": dict(
         material="first_mortar", test="direct_tension", params="modified_mortar",
-        gen=["tension"] + R1, deck="in.tension", vars=[],
+        gen=["tension"] + R1, deck="calibration/in.tension", vars=[],
         q=[("strength", "strength", 1e-6, "MPa"),
            ("displacement_at_peak", "disp_at_peak", 1e6, "um")]),
     "concrete16_compression": dict(
         material="concrete16", test="compression", params="concrete16",
-        gen=["cylinder"] + R1, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        gen=["cylinder"] + R1, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
     "concrete16_brazilian": dict(
         material="concrete16", test="brazilian", params="concrete16",
-        gen=["disc"] + R1, deck="in.brazilian", vars=[],
+        gen=["disc"] + R1, deck="calibration/in.brazilian", vars=[],
         q=[("strength", "strength", 1e-6, "MPa")]),
     "M02_compression_cube40": dict(
         material="M02", test="compression_cube40", params="M02",
-        gen=["rect", "--width", "0.04", "--height", "0.04"] + R2, deck="in.compression",
+        gen=["rect", "--width", "0.04", "--height", "0.04"] + R2, deck="calibration/in.compression",
         vars=["-var", "specimen", "cube40"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E_cube40", "E", 1e-9, "GPa")]),
     "M02_compression_cylinder110x220": dict(
         material="M02", test="compression_cylinder110x220", params="M02",
-        gen=["cylinder"] + R2, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
     "M02_bending_prism40x40x160": dict(
         material="M02", test="bending_prism40x40x160", params="M02",
-        gen=["prism"] + R2, deck="in.prism_bending", vars=[],
+        gen=["prism"] + R2, deck="calibration/in.prism_bending", vars=[],
         q=[("peak_force", "peak_force", 1e-3, "kN")]),
     "C10_compression_cylinder110x220": dict(
         material="C10", test="compression_cylinder110x220", params="C10",
-        gen=["cylinder"] + R2, deck="in.compression", vars=["-var", "specimen", "cylinder110x220"],
+        gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
+    # the D1 beam at radii 1-2 mm and 0.01 m/s: the cheapest beam, for the sensitivity to
+    # what the study leaves open (supports, notch)
+    "C10_D1_beam_r1-2": dict(
+        material="C10", test="beam_D1_r1-2_v0.01", params="C10",
+        gen=["beam", "--size", "D1", "--rmin", "1e-3", "--rmax", "2e-3"], deck="beam/in.beam",
+        vars=["-var", "vplaten", "0.01"],
+        q=[("peak_force", "peak_force", 1e-3, "kN"), ("cmod_at_peak", "cmod_peak", 1e6, "um"),
+           ("tension_failures", "n_tension", 1.0, "-")]),
     "C10_brazilian": dict(
         material="C10", test="brazilian", params="C10",
-        gen=["disc"] + R2, deck="in.brazilian", vars=[],
+        gen=["disc"] + R2, deck="calibration/in.brazilian", vars=[],
         q=[("strength", "strength", 1e-6, "MPa")]),
 }
 
@@ -119,10 +144,10 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars):
             + ["--material", t["params"], "--seed", str(seed), "-q", "-o", spec])
     if not os.path.exists(spec + ".data"):
         subprocess.run(gcmd, check=True, cwd=ROOT)
-    lcmd = ([lmp, "-in", os.path.join(RUN_ROOT, "examples", "calibration", t["deck"]),
+    lcmd = ([lmp, "-in", os.path.join(RUN_ROOT, "examples", t["deck"]),
              "-var", "root", RUN_ROOT, "-var", "data", spec, "-var", "outdir", d,
              "-var", "material", t["params"], "-var", "protocol", p["protocol"],
-             "-var", "dumps", "0"] + t["vars"] + extra_vars
+             "-var", "dumps", "0"] + t["vars"] + p.get("vars", []) + extra_vars
             + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
     t0 = time.time()
     r = subprocess.run(lcmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -255,12 +280,12 @@ def cmd_plot(a):
             c = lammps_io.read_columns(os.path.join(d, "curve.txt"))
             m = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
             deck = TESTS[t]["deck"]
-            if deck in ("in.compression", "in.tension"):
+            if deck in ("calibration/in.compression", "calibration/in.tension"):
                 y = c["force"] / (float(m["W"]) * float(m["b"])) * 1e-6
                 x = c["disp"] / float(m["H"]) * 1e3
                 ax.set_xlabel("platen strain (1e-3)")
                 ax.set_ylabel("stress (MPa)")
-            elif deck == "in.brazilian":
+            elif deck == "calibration/in.brazilian":
                 y = 2 * c["force"] / (3.141592653589793 * float(m.get("D", m.get("H"))) * float(m["b"])) * 1e-6
                 x = c["disp"] * 1e3
                 ax.set_xlabel("platen travel (mm)")

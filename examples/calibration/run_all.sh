@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Run every calibration deck once with the study's parameter sets (potentials/*.params, no
-# calibration) and tabulate the values next to the targets of spec 03:
+# calibration) and tabulate the values next to the targets of doc/theory/parameters.md:
 #
 #   bash examples/calibration/run_all.sh [--radius-factor F] [--out DIR] [--only a,b] [--np N]
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Table of calibration-deck results next to the targets of spec 03 (lab mean +- sd and
+"""Table of calibration-deck results next to the targets of doc/theory/parameters.md (lab mean +- sd and
 the study's own model value), from the run folders of examples/calibration/run_all.sh.
 
     summarise.py OUTDIR [--radius-factor F]      # markdown on stdout

@@ -1,5 +1,5 @@
 """Linear contact with deformability-method stiffness (pair granular,
-normal hooke/deform + tangential linear_history/ratio), spec 01 1.2.
+normal hooke/deform + tangential linear_history/ratio), doc/theory/README.md 1.2.
 
 Analytic checks:
 - static force k_n * overlap with k_n = E* A_c / (R_i + R_j), 2D and 3D;

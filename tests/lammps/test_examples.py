@@ -1,5 +1,5 @@
 """The example decks (examples/) at reduced size: each runs and writes its outputs, the
-two-particle softening decks reproduce the analytic curves (spec 1.5), the small notched
+two-particle softening decks reproduce the analytic curves (doc/theory/softening_bond.md), the small notched
 beam shows a peak, a descending branch and a crack from the notch tip, and the
 post-processing tools read what the decks write.
 
@@ -234,8 +234,11 @@ class NotchedBeam(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
         b = Specimens.make()
+        # the specimen of generator 1.0 (notch 4 rmax wide, aggregates clear of it): its
+        # post-peak branch passes 80 % of the peak at a check (the stage dumps below)
         cls.data = generate(os.path.join(b, "beam"), "beam", "--depth", "0.05", "--material",
-                            "C10", "--rmin", "1e-3", "--rmax", "2e-3", "--seed", "3")
+                            "C10", "--rmin", "1e-3", "--rmax", "2e-3", "--seed", "3",
+                            "--notch-width", "8e-3", "--aggregates-avoid-notch")
         cls.out = os.path.join(b, "beam_run")
         cls.log = run_deck("beam/in.beam", b, np_=2, data=cls.data, outdir=cls.out,
                            vplaten=0.05, ncheck=500)

@@ -1,6 +1,6 @@
 """bond_style bpm/softening in LAMMPS, two-particle tests with the study's
 verification set (diameter 0.1 m, kn 2e9, ks 1e9 N/m, Sn 1 kN, Ss 0.5 kN,
-uf 1 um both, mu 0.5; spec 01 1.5), 3D so the values are per contact.
+uf 1 um both, mu 0.5; doc/theory/README.md 1.5), 3D so the values are per contact.
 The law is unit-tested on the kernel (tests/unit/test_softening_law.cpp);
 these check the adapter: geometry and signs, history across steps,
 breaking, events, per-atom damage, contact after breaking, errors."""

@@ -69,8 +69,8 @@ write_dump all custom final.txt id x y vx vy modify format float %.16g sort id
     def test_parallel_4_ranks(self):
         self.compare("bpm/parallel", "off", np_=4)
 
-    def test_softening_4_ranks_newton_on(self):
-        self.compare("bpm/softening", "on", np_=4)
+    def test_softening_4_ranks(self):     # (bpm/softening replaces the contact: newton_bond off)
+        self.compare("bpm/softening", "off", np_=4)
 
     def test_parallel_balance_shift(self):
         self.compare("bpm/parallel", "off", np_=2, decomp="balance 1.0 shift x 20 1.0\n")

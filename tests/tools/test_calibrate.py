@@ -251,9 +251,9 @@ class TestDeckSimulator(unittest.TestCase):
 
 class TestDefaultConfig(unittest.TestCase):
     def test_dry_run_default(self):
-        csv = "/work/shared/data/calibration_targets.csv"
-        if not os.path.exists(csv) and not os.environ.get("CDEM_TARGETS"):
-            self.skipTest("calibration_targets.csv not available")
+        # the project's own copy of the targets: the default configuration needs nothing else
+        self.assertTrue(os.path.exists(os.path.join(TOOLS, "..", "potentials",
+                                                    "calibration_targets.csv")))
         p = subprocess.run([sys.executable, os.path.join(TOOLS, "calibrate"), "--dry-run"],
                            capture_output=True, text=True, timeout=60)
         self.assertEqual(p.returncode, 0, p.stderr)

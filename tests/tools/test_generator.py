@@ -528,7 +528,7 @@ class TestMaterialFiles(unittest.TestCase):
                 for t in (1, 2, 3):
                     for k in self.SB:
                         self.assertIn(f"sb_{k}_{t}", v, name)
-                    # elastic limits below the softening parameters (spec 1.5)
+                    # elastic limits below the softening parameters (doc/theory/softening_bond.md)
                     self.assertLess(float(v[f"sb_Sn_{t}"]) / float(v[f"sb_kn_{t}"]),
                                     float(v[f"sb_ufn_{t}"]))
                     self.assertLess(float(v[f"sb_Ss_{t}"]) / float(v[f"sb_ks_{t}"]),

@@ -1,4 +1,4 @@
-// Unit tests of the exponential-softening contact bond kernel (spec 1.5).
+// Unit tests of the exponential-softening contact bond kernel (doc/theory/softening_bond.md).
 // Each test drives update() the way the adapter does (no rotation here, so
 // the accumulated us is just the sum of the increments) and checks physics
 // against closed forms.  Measured errors are printed as "[measured] ...".

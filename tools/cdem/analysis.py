@@ -5,7 +5,7 @@ Conventions: tension positive; beams lie with the bottom (notched) face
 down, the crack grows in +y; compression tests report positive compressive
 stress/strain magnitudes (functions flip the sign if the data are negative).
 
-Formulas and the choices made where the spec is silent are documented in
+Formulas and the choices made where the study is silent are documented in
 ``doc/tools/postprocessing.md``; the docstrings below give the essentials.
 """
 
@@ -15,8 +15,124 @@ import numpy as np
 from scipy import optimize, stats
 from scipy.spatial import cKDTree
 
+from .errors import InputError
+
 #: Standard gravity (m/s^2), used for the RILEM self-weight correction.
 G_ACC = 9.81
+
+# ----------------------------------------------------------------------------
+# input checks (raise InputError naming the bad value)
+# ----------------------------------------------------------------------------
+
+#: a force sample is refused as a spike when |F_i| exceeds SPIKE_FACTOR times the
+#: larger of the median |F| of its SPIKE_WINDOW neighbours on each side and
+#: SPIKE_FLOOR times the 90th percentile of |F| over the whole curve
+SPIKE_FACTOR = 100.0
+SPIKE_WINDOW = 5
+SPIKE_FLOOR = 0.01
+
+
+def _where(i, step=None):
+    """'row i (step s)' for messages; rows are counted from 1 among the data rows."""
+    txt = "data row %d" % (i + 1)
+    if step is not None and len(step) > i:
+        txt += " (step %s)" % np.asarray(step)[i]
+    return txt
+
+
+def check_finite(values, step=None, source="curve", column="force"):
+    """Refuse a column with inf or nan: InputError naming the first bad row/step."""
+    v = np.asarray(values, dtype=float)
+    bad = np.nonzero(~np.isfinite(v))[0]
+    if bad.size:
+        i = int(bad[0])
+        more = " (and %d more rows)" % (bad.size - 1) if bad.size > 1 else ""
+        raise InputError("%s: non-finite %s %r at %s%s" % (
+            source, column, float(v[i]), _where(i, step), more))
+    return v
+
+
+def find_spikes(values, factor=SPIKE_FACTOR, window=SPIKE_WINDOW, floor=SPIKE_FLOOR):
+    """Indices of isolated spikes: |F_i| > factor * max(m_i, floor * F90), m_i the
+    median |F| of the up to ``window`` samples on each side of i (i excluded),
+    F90 the 90th percentile of |F| over all samples.  Needs >= 3 samples."""
+    a = np.abs(np.asarray(values, dtype=float))
+    n = a.size
+    if n < 3:
+        return np.zeros(0, dtype=np.int64)
+    f90 = float(np.percentile(a, 90))
+    out = []
+    for i in range(n):
+        nb = np.concatenate([a[max(0, i - window):i], a[i + 1:i + 1 + window]])
+        ref = max(float(np.median(nb)), floor * f90)
+        if ref > 0 and a[i] > factor * ref:
+            out.append(i)
+    return np.array(out, dtype=np.int64)
+
+
+def check_force_curve(force, step=None, source="curve", column="force", sign=True,
+                      factor=SPIKE_FACTOR, window=SPIKE_WINDOW):
+    """Validate a load history before its peak is taken (InputError otherwise).
+
+    * at least one data row;
+    * every sample finite (no inf, nan);
+    * no spike: see :func:`find_spikes` (|F_i| > 100 x the median of its
+      neighbours, with a floor of 1 % of the 90th percentile of |F|);
+    * with ``sign``: the curve is not dominated by negative values
+      (-min F > max F): the tools expect the force positive in the loading
+      sense; a flipped sign would give a peak of about 0.
+    Returns the force as a float array.
+    """
+    F = np.asarray(force, dtype=float)
+    if F.size == 0:
+        raise InputError("%s: no data rows (empty or header-only curve)" % source)
+    check_finite(F, step, source, column)
+    spikes = find_spikes(F, factor, window)
+    if spikes.size:
+        i = int(spikes[0])
+        raise InputError(
+            "%s: %s spike %.6g at %s: more than %g x the median |%s| of its %d "
+            "neighbours on each side (a corrupted sample? refusing to take it as the peak)"
+            % (source, column, F[i], _where(i, step), factor, column, window))
+    if sign:
+        fmax, fmin = float(np.max(F)), float(np.min(F))
+        if -fmin > fmax:
+            i = int(np.argmin(F))
+            raise InputError(
+                "%s: %s is mostly negative (min %.6g at %s, max %.6g): the sign "
+                "convention is + in the loading sense; flip the sign of the %s column "
+                "(or of the deck's force variable)" % (source, column, fmin, _where(i, step),
+                                                        fmax, column))
+    return F
+
+
+def check_beam_geometry(D=None, a0=None, b=None, S=None, L=None, rho=None, source="geometry"):
+    """Refuse impossible beam geometry: D <= 0, b <= 0, S <= 0, L <= 0, a0 < 0,
+    a0 >= D, rho < 0 or any non-finite value (None = not given, not checked)."""
+    vals = {"D": D, "a0": a0, "b": b, "S": S, "L": L, "rho": rho}
+    for k, v in vals.items():
+        if v is not None and not math.isfinite(float(v)):
+            raise InputError("%s: %s = %r is not a finite number" % (source, k, v))
+    for k in ("D", "b", "S", "L"):
+        if vals[k] is not None and float(vals[k]) <= 0:
+            raise InputError("%s: %s = %g must be > 0" % (source, k, float(vals[k])))
+    if a0 is not None and float(a0) < 0:
+        raise InputError("%s: notch depth a0 = %g must be >= 0" % (source, float(a0)))
+    if a0 is not None and D is not None and float(a0) >= float(D):
+        raise InputError("%s: notch depth a0 = %g must be smaller than the depth D = %g "
+                         "(no ligament left)" % (source, float(a0), float(D)))
+    if rho is not None and float(rho) < 0:
+        raise InputError("%s: density rho = %g must be >= 0" % (source, float(rho)))
+
+
+def _check_positive_data(name, values):
+    """Fit inputs: finite and > 0 (InputError naming the first bad entry)."""
+    v = np.asarray(values, dtype=float)
+    bad = np.nonzero(~(np.isfinite(v) & (v > 0)))[0]
+    if bad.size:
+        i = int(bad[0])
+        raise InputError("%s[%d] = %r: must be a finite number > 0" % (name, i, float(v.flat[i])))
+    return v
 
 # ----------------------------------------------------------------------------
 # beam peak load and nominal strength
@@ -36,6 +152,8 @@ def self_weight_correction(S, L, mass, g=G_ACC):
 def peak(values):
     """(index, value) of the maximum of ``values``."""
     values = np.asarray(values, dtype=float)
+    if values.size == 0 or np.all(np.isnan(values)):
+        raise InputError("no force values to take the peak of (empty or all NaN)")
     i = int(np.nanargmax(values))
     return i, float(values[i])
 
@@ -55,7 +173,10 @@ def corrected_peak_load(P0, S, L, D, b, rho, gravity=False, g=G_ACC):
 
 
 def nominal_strength(P, S, b, D, a0):
-    """sigma_N = 3 P S / (2 b (D - a0)^2)  (Pa) -- ligament-based, spec 2.6."""
+    """sigma_N = 3 P S / (2 b (D - a0)^2)  (Pa) -- ligament-based, doc/theory/specimens_measurement.md#measurements.
+
+    InputError for D <= 0, b <= 0, S <= 0 or a0 outside [0, D)."""
+    check_beam_geometry(D=D, a0=a0, b=b, S=S)
     return 3.0 * P * S / (2.0 * b * (D - a0) ** 2)
 
 
@@ -111,7 +232,7 @@ def chord_modulus(strain, stress, eps1=5e-5, frac2=0.4):
 
     E_c = (sigma_2 - sigma_1) / (eps_2 - eps_1) with sigma_1 the stress at
     eps_1 = 5e-5 and sigma_2 = 0.4 peak, eps_2 its strain (ASTM C469 form,
-    spec 2.4).  Both points are the first crossings on the pre-peak branch,
+    doc/theory/specimens_measurement.md#calibration-specimens).  Both points are the first crossings on the pre-peak branch,
     linearly interpolated between samples.  Returns a dict with ``E``,
     ``eps1``, ``sig1``, ``eps2``, ``sig2``, ``peak``, ``eps_peak``, ``t1``,
     ``t2`` (fractional sample indices of the two points).
@@ -183,7 +304,7 @@ def k_tpb(alpha, span_ratio=3.0):
 
 
 def g_tpb(alpha, span_ratio=3.0, alpha0=None):
-    """LEFM energy-release function g(alpha) for sigma_N of spec 2.6.
+    """LEFM energy-release function g(alpha) for sigma_N of doc/theory/specimens_measurement.md#measurements.
 
     G = sigma_N^2 D g(alpha) / E with sigma_N = 3 P S / (2 b (D - a0)^2)
     fixed by the *notch* depth a0 = alpha0 D (a load measure, independent of
@@ -192,7 +313,7 @@ def g_tpb(alpha, span_ratio=3.0, alpha0=None):
         g(alpha) = (1 - alpha0)^4 k_beta(alpha)^2,
 
     ``alpha0`` defaults to ``alpha`` (g evaluated at the notch).  Plane
-    stress: E, not E/(1-nu^2) (spec 2.7).  The normalisation constant cancels
+    stress: E, not E/(1-nu^2) (doc/theory/specimens_measurement.md#analyses).  The normalisation constant cancels
     in g/g', so c_f and D0 do not depend on it; G_f and K_IC do.
     """
     if alpha0 is None:
@@ -225,12 +346,12 @@ def size_effect_fit(D, sigma_N, E=None, alpha0=0.2, span_ratio=3.0, ft=None):
     Y = A X + C.  B f_t = 1/sqrt(C), D0 = C/A.  With E (Pa):
     G_f = g(alpha0)/(A E), c_f = g(alpha0) C/(g'(alpha0) A), K_IC =
     sqrt(E G_f); with f_t also: l_ch = E G_f / f_t^2.  Brittleness number per
-    size beta = D/D0 = g(alpha0) D / (g'(alpha0) c_f) (Bazant; spec 2.7 prints
+    size beta = D/D0 = g(alpha0) D / (g'(alpha0) c_f) (Bazant; doc/theory/specimens_measurement.md#analyses prints
     g and g' the other way round, see the doc page).  g from :func:`g_tpb`.
     Units: D in m, sigma_N in Pa -> G_f N/m, c_f m, K_IC Pa m^0.5.
     """
-    D = np.asarray(D, float)
-    sig = np.asarray(sigma_N, float)
+    D = _check_positive_data("D", D)
+    sig = _check_positive_data("sigma_N", sigma_N)
     if D.size < 2:
         raise ValueError("size-effect fit needs at least two sizes")
     X, Y = D, 1.0 / sig ** 2
@@ -271,12 +392,16 @@ def aggregate_size_law(a0, d_max, Bft, n):
 
 
 def aggregate_size_fit(a0, d_max, sigma_N):
-    """Aggregate size-effect law (spec 2.7): X = a0/d_max, Y = 1/sigma_N^2.
+    """Aggregate size-effect law (doc/theory/specimens_measurement.md#analyses): X = a0/d_max, Y = 1/sigma_N^2.
 
     Y = A X + C -> B f_t = 1/sqrt(C), n = 2C/A (D0 = n d_max D / (2 a0)).
     ``a0`` scalar or array (same beam size, so usually a scalar).
     """
-    d = np.asarray(d_max, float)
+    d = _check_positive_data("d_max", d_max)
+    _check_positive_data("a0", np.atleast_1d(a0))
+    _check_positive_data("sigma_N", sigma_N)
+    if d.size < 2 or np.unique(d).size < 2:
+        raise InputError("aggregate size fit needs at least two different d_max")
     X = np.broadcast_to(np.asarray(a0, float), d.shape) / d
     Y = 1.0 / np.asarray(sigma_N, float) ** 2
     reg = stats.linregress(X, Y)
@@ -300,8 +425,10 @@ def brazilian_size_fit(d_max, sigma_N):
     scipy.optimize.least_squares (trust-region reflective, d0 >= 0, B f_t >
     0), started from the linearisation 1/sigma^2 = 1/(Bft)^2 (1 + d0/d_max).
     """
-    d = np.asarray(d_max, float)
-    s = np.asarray(sigma_N, float)
+    d = _check_positive_data("d_max", d_max)
+    s = _check_positive_data("sigma_N", sigma_N)
+    if d.size < 2 or np.unique(d).size < 2:
+        raise InputError("Brazilian size fit needs at least two different d_max")
     reg = stats.linregress(1.0 / d, 1.0 / s ** 2)
     C, A = reg.intercept, reg.slope
     B0 = 1.0 / math.sqrt(C) if C > 0 else float(np.max(s))
@@ -322,7 +449,7 @@ def brazilian_size_fit(d_max, sigma_N):
 
 
 def hondros(rho, F, R, thickness, alpha):
-    """Hondros stresses along the *loaded* diameter (spec 2.7), tension +.
+    """Hondros stresses along the *loaded* diameter (doc/theory/specimens_measurement.md#analyses), tension +.
 
     Load F spread over an arc 2 alpha (alpha = half-angle, rad), disc radius
     R, thickness l, rho = r/R:
@@ -483,7 +610,7 @@ def _contiguous_top(ys, start, max_gap):
 def fpz_length(bonds, x_mid, half_width, y_notch_tip=None, max_gap=None):
     """FPZ length along the ligament from one bond snapshot.
 
-    Rule (spec 2.6 leaves the details open):
+    Rule (doc/theory/specimens_measurement.md#measurements leaves the details open):
     1. band: bonds with |x - x_mid| <= half_width;
     2. crack bonds (broken or D >= 1) and softening bonds (0 < D < 1), see
        :func:`bond_states`;
@@ -603,13 +730,13 @@ def disk_overlap_area(d, r1, r2):
 
 
 def circle_stress(x, y, radius, S, centres, rc, thickness=1.0, method="corrected"):
-    """Average stress in measurement circles (2D), spec 1.6.
+    """Average stress in measurement circles (2D), doc/theory/specimens_measurement.md#stress-in-a-measurement-circle.
 
     ``S``: dict with 'xx', 'yy', 'xy' per-atom stress x volume arrays (LAMMPS
     units, see :func:`particle_stress`).  For circle m of radius rc (volume
     V_m = pi rc^2 t), P = particles whose centres lie inside, V_p = pi r^2 t:
 
-    * ``'corrected'`` (default, spec 1.6):
+    * ``'corrected'`` (default, doc/theory/specimens_measurement.md#stress-in-a-measurement-circle):
       sigma = (1 - n)/sum_P V_p sum_P S_p, with the porosity n of the circle
       computed exactly from the disc-circle intersection areas of all
       particles (cut ones included): 1 - n = sum_all |disc ∩ circle| t / V_m.

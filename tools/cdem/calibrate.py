@@ -1,4 +1,4 @@
-"""Inverse calibration of micro-parameters by Levenberg-Marquardt (spec 3.7).
+"""Inverse calibration of micro-parameters by Levenberg-Marquardt (doc/theory/parameters.md#calibration-method).
 
 The vector of micro-parameters x is adjusted so that simulated macroscopic
 quantities (strength, modulus, Poisson's ratio, splitting strength, bending
@@ -30,11 +30,16 @@ driver configuration, see ``doc/tools/calibration.md`` and
 ``tools/cdem/calibration_default.json``.
 """
 
+import ast
 import csv
+import difflib
+import glob
+import importlib.util
 import itertools
 import json
 import math
 import os
+import re
 import shlex
 import subprocess
 import threading
@@ -44,12 +49,14 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from scipy.optimize import least_squares
 
+from .errors import InputError
 from .lammps_io import read_keyvalue
 
 __all__ = ["hexagonal_lattice_stiffness", "lattice_elastic_constants", "Parameter",
            "Target", "Simulator", "FunctionSimulator", "DeckSimulator",
            "MultiSimulator", "calibrate", "load_targets_csv", "UNIT_FACTORS",
-           "read_results", "evaluate_expressions", "load_config", "run_config"]
+           "read_results", "evaluate_expressions", "load_config", "validate_config",
+           "declared_results", "material_variables", "run_config"]
 
 # ----------------------------------------------------------------------------
 # starting values
@@ -60,12 +67,12 @@ def hexagonal_lattice_stiffness(E, nu, thickness=1.0):
     """Contact stiffnesses of a regular 2D hexagonal lattice with modulus E, nu.
 
     k_n = E t / (sqrt(3) (1 - nu)),  k_s = E t (1 - 3 nu) / (sqrt(3) (1 - nu^2))
-    (spec 3.7; plane stress, t = model thickness, 1 m by default so k in N/m
+    (doc/theory/parameters.md#calibration-method; plane stress, t = model thickness, 1 m by default so k in N/m
     per metre of thickness).  k_s < 0 for nu > 1/3: a hexagonal lattice
     cannot have a larger Poisson's ratio.  Returns (k_n, k_s, k_n/k_s).
     """
     if not -1.0 < nu < 1.0 / 3.0:
-        raise ValueError("hexagonal lattice needs -1 < nu < 1/3 (got %g)" % nu)
+        raise InputError("hexagonal lattice needs -1 < nu < 1/3 (got %g)" % nu)
     kn = E * thickness / (math.sqrt(3.0) * (1.0 - nu))
     ks = E * thickness * (1.0 - 3.0 * nu) / (math.sqrt(3.0) * (1.0 - nu ** 2))
     return kn, ks, kn / ks
@@ -109,18 +116,18 @@ class Parameter:
         self.scale = scale
         self.step = float(step)
         if scale not in ("log", "linear"):
-            raise ValueError("%s: scale must be log or linear" % name)
+            raise InputError("%s: scale must be log or linear" % name)
         if scale == "log" and self.initial <= 0:
-            raise ValueError("%s: a log-scaled parameter must be positive" % name)
+            raise InputError("%s: a log-scaled parameter must be positive" % name)
         if (self.lower is None) != (self.upper is None):
-            raise ValueError("%s: give both bounds or none" % name)
+            raise InputError("%s: give both bounds or none" % name)
         if self.bounded:
             if not self.lower < self.upper:
-                raise ValueError("%s: lower bound must be below upper bound" % name)
+                raise InputError("%s: lower bound must be below upper bound" % name)
             if scale == "log" and self.lower <= 0:
-                raise ValueError("%s: log scale needs a positive lower bound" % name)
+                raise InputError("%s: log scale needs a positive lower bound" % name)
             if not self.lower < self.initial < self.upper:
-                raise ValueError("%s: initial %g outside (%g, %g)"
+                raise InputError("%s: initial %g outside (%g, %g)"
                                  % (name, self.initial, self.lower, self.upper))
         self.ref = abs(self.initial) if self.initial != 0 else 1.0
 
@@ -185,7 +192,7 @@ class Target:
         self.sd = None if sd is None else float(sd)
         self.source = source
         if self.value == 0:
-            raise ValueError("target %s is zero: relative residual undefined" % key)
+            raise InputError("target %s is zero: relative residual undefined" % key)
 
     def residual(self, sim):
         return self.weight * (sim - self.value) / self.value
@@ -209,15 +216,28 @@ def load_targets_csv(path, column="lab_mean"):
     """
     out = {}
     with open(path, newline="") as fh:
-        for row in csv.DictReader(fh):
-            f = UNIT_FACTORS.get(row["unit"].strip())
+        rd = csv.DictReader(fh)
+        need = ["material", "test", "quantity", "unit", column]
+        lacking = [k for k in need if k not in (rd.fieldnames or [])]
+        if lacking:
+            raise InputError("%s: targets CSV lacks the column(s) %s (has: %s)" % (
+                path, ", ".join(lacking), ", ".join(rd.fieldnames or []) or "nothing"))
+        for i, row in enumerate(rd):
+            f = UNIT_FACTORS.get((row["unit"] or "").strip())
             if f is None:
-                raise ValueError("%s: unknown unit %r" % (path, row["unit"]))
-            val = row.get(column, "").strip()
-            sd = row.get("lab_sd", "").strip()
+                raise InputError("%s: row %d: unknown unit %r" % (path, i + 2, row["unit"]))
+            val = (row.get(column) or "").strip()
+            sd = (row.get("lab_sd") or "").strip()
+            try:
+                v = float(val) * f if val else None
+                e = float(sd) * f if sd else None
+            except ValueError:
+                raise InputError("%s: row %d: %s %r / lab_sd %r is not a number"
+                                 % (path, i + 2, column, val, sd)) from None
+            if v is not None and not math.isfinite(v):
+                raise InputError("%s: row %d: %s %r is not finite" % (path, i + 2, column, val))
             out[(row["material"].strip(), row["test"].strip(), row["quantity"].strip())] = {
-                "value": float(val) * f if val else None,
-                "sd": float(sd) * f if sd else None, "factor": f, "row": row}
+                "value": v, "sd": e, "factor": f, "row": row}
     return out
 
 
@@ -249,7 +269,15 @@ def evaluate_expressions(exprs, namespace):
     out = {}
     for name, ex in exprs.items():
         if isinstance(ex, str):
-            val = eval(ex, {"__builtins__": {}}, dict(_SAFE, **ns))  # noqa: S307
+            try:
+                val = eval(ex, {"__builtins__": {}}, dict(_SAFE, **ns))  # noqa: S307
+            except NameError as e:
+                raise InputError("%s = %r: %s (not a parameter, fixed or derived value "
+                                 "in scope)" % (name, ex, e)) from None
+            except (SyntaxError, TypeError, ValueError, ZeroDivisionError,
+                    OverflowError) as e:
+                raise InputError("%s = %r: cannot evaluate (%s: %s)"
+                                 % (name, ex, type(e).__name__, e)) from None
         else:
             val = ex
         ns[name] = val
@@ -459,6 +487,7 @@ class _Problem:
         self.n_sims = 0
         self.best = None
         self.stop_reason = None
+        self.failure = None
         self._lock = threading.Lock()
         self._warned = set()
         if log_path:
@@ -499,22 +528,30 @@ class _Problem:
         wall = time.time() - t0
         r = np.empty(len(self.targets))
         vals = []
+        missing = []
         for i, t in enumerate(self.targets):
             v = q.get(t.key)
+            try:
+                v = None if v is None else float(v)
+            except (TypeError, ValueError):
+                v = float("nan")
             if v is None or not np.isfinite(v):
                 r[i] = self.fail_residual * t.weight
                 vals.append(float("nan"))
+                if t.weight:
+                    missing.append("%s (%s)" % (t.key, "missing" if v is None else "%r" % v))
                 if err is None and t.weight and t.key not in self._warned:
                     self._warned.add(t.key)
-                    print("[calibrate] warning: run %d returned no %r (has: %s)" % (
-                        n, t.key, ", ".join(sorted(q)) or "nothing"), flush=True)
+                    print("[calibrate] warning: run %d returned %s for %r (has: %s)" % (
+                        n, "no value" if v is None else repr(v), t.key,
+                        ", ".join(sorted(q)) or "nothing"), flush=True)
             else:
                 r[i] = t.residual(float(v))
                 vals.append(float(v))
         cost = 0.5 * float(r @ r)
         rec = {"eval": n, "kind": kind, "params": popt, "values": dict(zip(
             [t.key for t in self.targets], vals)), "residuals": r.tolist(), "cost": cost,
-            "wall_s": wall, "error": err, "u": list(map(float, u))}
+            "wall_s": wall, "error": err, "u": list(map(float, u)), "missing": missing}
         with self._lock:
             self.cache[key] = r
             self.history.append(rec)
@@ -530,6 +567,13 @@ class _Problem:
             print("[calibrate] eval %d (%s): %s -> max|r| = %.4g%s" % (
                 n, kind, ", ".join("%s=%.5g" % (k, v) for k, v in popt.items()),
                 float(np.max(np.abs(r))), " (%s)" % err if err else ""), flush=True)
+        if n == 1 and missing:
+            # the start point must give every weighted quantity: otherwise the Jacobian
+            # of the missing ones is 0 and least_squares would report convergence
+            self.failure = "run 1 (start point) gave no finite value for %s%s" % (
+                ", ".join(missing), "; %s" % err if err else "")
+            self.stop_reason = "failed: " + self.failure
+            raise _Stop()
         return r
 
     def fun(self, u):
@@ -580,7 +624,7 @@ def calibrate(simulator, parameters, targets, fixed=None, derived=None, max_eval
     n_sims, message, success, history, parameters, targets.
     """
     if len(targets) < len(parameters):
-        raise ValueError("'lm' needs at least as many targets (%d) as parameters (%d)"
+        raise InputError("'lm' needs at least as many targets (%d) as parameters (%d)"
                          % (len(targets), len(parameters)))
     prob = _Problem(simulator, parameters, targets, fixed, derived, max_evals, tol,
                     fail_residual, jobs, log_path, verbose)
@@ -595,13 +639,22 @@ def calibrate(simulator, parameters, targets, fixed=None, derived=None, max_eval
         msg = prob.stop_reason
         success = prob.stop_reason is not None and prob.stop_reason.startswith("all")
     best = prob.best
+    failure = prob.failure
+    if failure is None and best["missing"]:
+        failure = "the best run (%d) has no finite value for %s" % (
+            best["eval"], ", ".join(best["missing"]))
+    if failure is not None:
+        # never "success" on quantities that were not simulated
+        success = False
+        msg = prob.stop_reason if prob.failure else "failed: %s (least_squares: %s)" % (
+            failure, msg)
     _, full = prob.params_of(best["u"])
     return {"params": best["params"], "all_params": {k: v for k, v in full.items()
                                                      if isinstance(v, (int, float))},
             "values": best["values"],
             "residuals": dict(zip([t.key for t in targets], best["residuals"])),
             "cost": best["cost"], "n_sims": prob.n_sims, "message": msg,
-            "success": success, "history": prob.history,
+            "success": success, "failure": failure, "history": prob.history,
             "parameters": [p.as_dict() for p in parameters],
             "targets": [t.as_dict() for t in targets]}
 
@@ -616,13 +669,328 @@ def _expand(s):
 
 
 def load_config(path):
-    """Read a driver configuration; returns (config dict, base folder)."""
-    with open(path) as fh:
-        cfg = json.load(fh)
+    """Read a driver configuration; returns (config dict, base folder).
+
+    InputError if the file is missing, empty, not JSON or not a JSON object
+    (the content is checked by :func:`validate_config`)."""
+    try:
+        with open(path) as fh:
+            text = fh.read()
+    except OSError as e:
+        raise InputError("configuration %s: %s" % (path, e.strerror or e)) from None
+    if not text.strip():
+        raise InputError("configuration %s is empty" % path)
+    try:
+        cfg = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError("configuration %s is not valid JSON: %s (line %d, column %d)"
+                         % (path, e.msg, e.lineno, e.colno)) from None
+    if not isinstance(cfg, dict):
+        raise InputError("configuration %s: expected a JSON object {...}, got a %s"
+                         % (path, type(cfg).__name__))
     base = os.path.dirname(os.path.abspath(path))
     root = cfg.get("root", ".")
+    if not isinstance(root, str):
+        raise InputError("configuration %s: 'root' must be a path string, got %r" % (path, root))
     root = os.path.normpath(os.path.join(base, _expand(root)))
     return cfg, root
+
+
+# ---- configuration check (before the first simulation) ----------------------
+
+#: keys of a configuration (top level), a phase, a parameter, a deck and a target entry;
+#: keys starting with "_" or "comment" are free (comments)
+CONFIG_KEYS = {"description", "root", "lmp", "mpirun", "mpirun_args", "np", "outdir_var",
+               "workdir", "targets_csv", "target_column", "max_evals", "tol", "jobs",
+               "deck_jobs", "timeout", "resolution", "initial_state", "phases"}
+PHASE_KEYS = {"name", "description", "start", "parameters", "fixed", "derived", "decks",
+              "targets", "max_evals", "tol"}
+PARAMETER_KEYS = {"name", "initial", "lower", "upper", "scale", "step"}
+DECK_KEYS = {"name", "deck", "vars", "np", "mpirun", "mpirun_args", "results", "outdir_var",
+             "var_map", "pass_params", "timeout"}
+TARGET_KEYS = {"key", "value", "weight", "sd", "material", "test", "quantity"}
+#: prefixes of the material variables of potentials/*.params (a name passed to a deck
+#: with one of them must be defined there, else the deck silently ignores it)
+MATERIAL_PREFIXES = ("pb_", "ct_", "sb_", "mat_")
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _free_key(k):
+    return isinstance(k, str) and (k.startswith("_") or k.lower().startswith("comment"))
+
+
+def _hint(word, choices):
+    m = difflib.get_close_matches(str(word), sorted(choices), n=1, cutoff=0.6)
+    return " (did you mean %r?)" % m[0] if m else ""
+
+
+def _check_keys(d, allowed, where, required=()):
+    if not isinstance(d, dict):
+        raise InputError("%s: expected an object {...}, got %r" % (where, d))
+    for k in d:
+        if k not in allowed and not _free_key(k):
+            raise InputError("%s: unknown key %r%s; known keys: %s" % (
+                where, k, _hint(k, allowed), ", ".join(sorted(allowed))))
+    for k in required:
+        if k not in d:
+            raise InputError("%s: required key %r missing" % (where, k))
+
+
+def _number(v, where, positive=False, nonneg=False, integer=False, allow_none=False):
+    if v is None and allow_none:
+        return
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError("%s = %r: must be a finite number" % (where, v))
+    if integer and v != int(v):
+        raise InputError("%s = %r: must be an integer" % (where, v))
+    if positive and not v > 0:
+        raise InputError("%s = %r: must be > 0" % (where, v))
+    if nonneg and v < 0:
+        raise InputError("%s = %r: must be >= 0" % (where, v))
+
+
+def material_variables(root):
+    """Names of the variables the decks know: every ``variable NAME`` of
+    ``<root>/potentials/*.params`` and ``<root>/examples/common/*.lmp``; None if
+    ``<root>/potentials`` holds no .params file (then names are not checked)."""
+    files = sorted(glob.glob(os.path.join(root, "potentials", "*.params")))
+    if not files:
+        return None
+    files += sorted(glob.glob(os.path.join(root, "examples", "common", "*.lmp")))
+    names = set()
+    pat = re.compile(r"^\s*variable\s+(\S+)")
+    for f in files:
+        with open(f, errors="replace") as fh:
+            for line in fh:
+                m = pat.match(line)
+                if m:
+                    names.add(m.group(1))
+    return names
+
+
+def declared_results(deck):
+    """Numeric results.txt keys a deck declares, or None if it declares none.
+
+    The calibration decks declare them in ``DECK_RESULTS`` of the ``derive.py`` next
+    to them (examples/calibration/derive.py: deck file name -> (kind, keys))."""
+    derive = os.path.join(os.path.dirname(os.path.abspath(deck)), "derive.py")
+    if not os.path.exists(derive):
+        return None
+    try:
+        spec = importlib.util.spec_from_file_location("_cdem_derive_%d" % abs(hash(derive)),
+                                                      derive)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    except Exception as e:  # noqa: BLE001 - a broken derive.py is reported, not fatal
+        print("[calibrate] warning: cannot read the declared results of %s (%s)"
+              % (derive, e), flush=True)
+        return None
+    entry = getattr(mod, "DECK_RESULTS", {}).get(os.path.basename(deck))
+    return None if entry is None else set(entry[1])
+
+
+def _expr_names(ex, where):
+    try:
+        tree = ast.parse(ex, mode="eval")
+    except SyntaxError as e:
+        raise InputError("%s = %r: not an expression (%s)" % (where, ex, e.msg)) from None
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+
+
+def validate_config(cfg, root, path="configuration", csv_table=None, csv_path=None):
+    """Check a driver configuration before anything runs; InputError naming the
+    first problem: unknown or missing keys (a misspelling gets a suggestion),
+    phase/deck/parameter names, numbers (np, max_evals, tol, bounds, steps,
+    weights >= 0 and finite, at least one weight > 0 per phase), deck files that
+    do not exist, target keys that are not ``<deck name>.<quantity>`` of a deck
+    of the phase or name a quantity the deck does not declare (see
+    :func:`declared_results`), material-variable names (``pb_*``, ``ct_*``,
+    ``sb_*``, ``mat_*``) not defined in ``potentials/*.params``, a ``material``
+    without ``potentials/<material>.params``, expressions using names not in
+    scope, ``start`` values ``target:<key>`` of no target, targets missing from
+    the targets CSV."""
+    _check_keys(cfg, CONFIG_KEYS, path, required=("phases",))
+    phases = cfg["phases"]
+    if not isinstance(phases, list) or not phases:
+        raise InputError("%s: 'phases' must be a non-empty list" % path)
+    for k, kw in (("np", dict(positive=True, integer=True)),
+                  ("max_evals", dict(positive=True, integer=True)),
+                  ("jobs", dict(positive=True, integer=True)),
+                  ("deck_jobs", dict(positive=True, integer=True)),
+                  ("tol", dict(positive=True, allow_none=True)),
+                  ("timeout", dict(positive=True, allow_none=True))):
+        if k in cfg:
+            _number(cfg[k], "%s: %s" % (path, k), **kw)
+    known_vars = material_variables(root)
+    scope = set(_SAFE) | set(cfg.get("initial_state", {}) or {})
+    seen_phases = set()
+    for ip, ph in enumerate(phases):
+        where = "%s: phases[%d]" % (path, ip)
+        _check_keys(ph, PHASE_KEYS, where, required=("name", "parameters", "decks", "targets"))
+        name = ph["name"]
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise InputError("%s: name %r must be a word (letters, digits, _)" % (where, name))
+        if name in seen_phases:
+            raise InputError("%s: phase name %r used twice" % (where, name))
+        seen_phases.add(name)
+        where = "%s: phase %s" % (path, name)
+        for k in ("start", "fixed", "derived"):
+            if k in ph and not isinstance(ph[k], dict):
+                raise InputError("%s: %r must be an object {name: value}" % (where, k))
+        for k in ("parameters", "decks", "targets"):
+            if not isinstance(ph[k], list) or not ph[k]:
+                raise InputError("%s: %r must be a non-empty list" % (where, k))
+        for k, kw in (("max_evals", dict(positive=True, integer=True)),
+                      ("tol", dict(positive=True, allow_none=True))):
+            if k in ph:
+                _number(ph[k], "%s: %s" % (where, k), **kw)
+        fixed = ph.get("fixed", {}) or {}
+        derived = ph.get("derived", {}) or {}
+        start = ph.get("start", {}) or {}
+        # decks
+        decks = {}
+        for idk, d in enumerate(ph["decks"]):
+            dw = "%s: decks[%d]" % (where, idk)
+            _check_keys(d, DECK_KEYS, dw, required=("name", "deck"))
+            if not isinstance(d["name"], str) or not _NAME.match(d["name"]):
+                raise InputError("%s: name %r must be a word" % (dw, d["name"]))
+            if d["name"] in decks:
+                raise InputError("%s: deck name %r used twice" % (dw, d["name"]))
+            dw = "%s: deck %s" % (where, d["name"])
+            if not isinstance(d["deck"], str):
+                raise InputError("%s: 'deck' must be a path, got %r" % (dw, d["deck"]))
+            dpath = _resolve(root, d["deck"])
+            if not os.path.isfile(dpath):
+                raise InputError("%s: deck file %s not found (root %s)" % (dw, dpath, root))
+            for k in ("np",):
+                if k in d:
+                    _number(d[k], "%s: %s" % (dw, k), positive=True, integer=True)
+            if "timeout" in d:
+                _number(d["timeout"], "%s: timeout" % dw, positive=True, allow_none=True)
+            if "vars" in d and not isinstance(d["vars"], dict):
+                raise InputError("%s: 'vars' must be an object {name: value}" % dw)
+            decks[d["name"]] = (dpath, d)
+        # names passed to the decks with a material-variable prefix must exist
+        passed = {}
+        passed.update({k: "fixed" for k in fixed})
+        passed.update({k: "derived" for k in derived})
+        for dn, (dpath, d) in decks.items():
+            passed.update({k: "vars of deck %s" % dn for k in (d.get("vars") or {})})
+            passed.update({v: "var_map of deck %s" % dn for v in (d.get("var_map") or {}).values()})
+        for p in ph["parameters"]:
+            if isinstance(p, dict) and "name" in p:
+                passed[p["name"]] = "parameters"
+        for k, src in passed.items():
+            if not isinstance(k, str) or not _NAME.match(k):
+                raise InputError("%s: %s: %r is not a valid variable name" % (where, src, k))
+            if known_vars is not None and k.startswith(MATERIAL_PREFIXES) \
+                    and k not in known_vars:
+                raise InputError("%s: %s: %r is not a variable of potentials/*.params%s "
+                                 "(the decks would ignore it)"
+                                 % (where, src, k, _hint(k, known_vars)))
+        mats = [v for v in [fixed.get("material")] + [(d.get("vars") or {}).get("material")
+                                                       for _, d in decks.values()] if v]
+        for m in mats:
+            if known_vars is not None and not os.path.isfile(
+                    os.path.join(root, "potentials", "%s.params" % m)):
+                have = sorted(os.path.splitext(os.path.basename(f))[0] for f in
+                              glob.glob(os.path.join(root, "potentials", "*.params")))
+                raise InputError("%s: material %r has no potentials/%s.params%s; known: %s"
+                                 % (where, m, m, _hint(m, have), ", ".join(have)))
+        # targets
+        tkeys = set()
+        nweighted = 0
+        for it, t in enumerate(ph["targets"]):
+            tw = "%s: targets[%d]" % (where, it)
+            _check_keys(t, TARGET_KEYS, tw, required=("key",))
+            key = t["key"]
+            if not isinstance(key, str) or "." not in key:
+                raise InputError("%s: key %r must be '<deck name>.<quantity>' (decks: %s)"
+                                 % (tw, key, ", ".join(decks)))
+            tw = "%s: target %s" % (where, key)
+            if key in tkeys:
+                raise InputError("%s: target key used twice" % tw)
+            tkeys.add(key)
+            dn, q = key.split(".", 1)
+            if dn not in decks:
+                raise InputError("%s: no deck %r in this phase%s (decks: %s)"
+                                 % (tw, dn, _hint(dn, decks), ", ".join(decks)))
+            declared = declared_results(decks[dn][0])
+            if declared is not None and q not in declared:
+                raise InputError("%s: deck %s (%s) does not write %r to results.txt%s; "
+                                 "it declares: %s" % (tw, dn, os.path.basename(decks[dn][0]),
+                                                      q, _hint(q, declared),
+                                                      ", ".join(sorted(declared))))
+            w = t.get("weight", 1.0)
+            _number(w, "%s: weight" % tw, nonneg=True)
+            nweighted += w > 0
+            if "value" in t:
+                _number(t["value"], "%s: value" % tw)
+                if t["value"] == 0:
+                    raise InputError("%s: value 0 (relative residual undefined)" % tw)
+            else:
+                for k in ("material", "test", "quantity"):
+                    if not isinstance(t.get(k), str):
+                        raise InputError("%s: give 'value' or 'material', 'test' and "
+                                         "'quantity' (a row of the targets CSV); %r missing"
+                                         % (tw, k))
+        if nweighted == 0:
+            raise InputError("%s: every target has weight 0: nothing to calibrate" % where)
+        _targets_of(ph, csv_table, csv_path)        # CSV rows exist and have values
+        # parameters
+        pnames = []
+        for ipar, p in enumerate(ph["parameters"]):
+            pw = "%s: parameters[%d]" % (where, ipar)
+            _check_keys(p, PARAMETER_KEYS, pw, required=("name", "initial"))
+            pw = "%s: parameter %s" % (where, p["name"])
+            if p["name"] in pnames:
+                raise InputError("%s: parameter given twice" % pw)
+            pnames.append(p["name"])
+            for k in ("lower", "upper"):
+                _number(p.get(k), "%s: %s" % (pw, k), allow_none=True)
+            if "step" in p:
+                _number(p["step"], "%s: step" % pw, positive=True)
+            if p.get("scale", "log") not in ("log", "linear"):
+                raise InputError("%s: scale %r must be 'log' or 'linear'" % (pw, p["scale"]))
+            if isinstance(p["initial"], str):
+                st_scope = scope | set(fixed) | set(start) | {"kn_hex", "ks_hex", "kappa_hex"}
+                for n in _expr_names(p["initial"], "%s: initial" % pw) - st_scope:
+                    raise InputError("%s: initial %r uses %r, not in scope%s"
+                                     % (pw, p["initial"], n, _hint(n, st_scope)))
+            else:
+                _number(p["initial"], "%s: initial" % pw)
+                try:
+                    Parameter(p["name"], p["initial"], p.get("lower"), p.get("upper"),
+                              p.get("scale", "log"), p.get("step", 0.05))
+                except ValueError as e:
+                    raise InputError("%s: %s" % (where, e)) from None
+        if len(tkeys) < len(pnames):
+            raise InputError("%s: %d targets for %d parameters: 'lm' needs at least as many "
+                             "targets as parameters" % (where, len(tkeys), len(pnames)))
+        for k, v in start.items():
+            if isinstance(v, str) and v.startswith("target:") and v[7:] not in tkeys:
+                raise InputError("%s: start %s = %r: no such target%s (targets: %s)"
+                                 % (where, k, v, _hint(v[7:], tkeys), ", ".join(sorted(tkeys))))
+            elif isinstance(v, str) and not v.startswith("target:"):
+                for n in _expr_names(v, "%s: start %s" % (where, k)) - (scope | set(fixed)
+                                                                        | set(start)):
+                    raise InputError("%s: start %s = %r uses %r, not in scope"
+                                     % (where, k, v, n))
+            elif not isinstance(v, str):
+                _number(v, "%s: start %s" % (where, k))
+        # derived expressions, in order
+        dscope = scope | set(fixed) | set(pnames)
+        for k, ex in derived.items():
+            if isinstance(ex, str):
+                for n in _expr_names(ex, "%s: derived %s" % (where, k)) - dscope:
+                    raise InputError("%s: derived %s = %r uses %r, not a parameter, fixed or "
+                                     "earlier derived value%s" % (where, k, ex, n,
+                                                                  _hint(n, dscope)))
+            elif not isinstance(ex, (int, float)) or isinstance(ex, bool):
+                raise InputError("%s: derived %s = %r must be an expression or a number"
+                                 % (where, k, ex))
+            dscope.add(k)
+        scope |= dscope - set(_SAFE)
 
 
 def _resolve(root, p):
@@ -638,14 +1006,14 @@ def _targets_of(phase, csv_table, csv_path):
                               "config"))
             continue
         if csv_table is None:
-            raise ValueError("target %s refers to the targets CSV, which was not found (%s)"
+            raise InputError("target %s refers to the targets CSV, which was not found (%s)"
                              % (t["key"], csv_path))
         k = (t["material"], t["test"], t["quantity"])
         if k not in csv_table:
-            raise ValueError("target %s: no row %s in %s" % (t["key"], ",".join(k), csv_path))
+            raise InputError("target %s: no row %s in %s" % (t["key"], ",".join(k), csv_path))
         row = csv_table[k]
         if row["value"] is None:
-            raise ValueError("target %s: row %s has no value" % (t["key"], ",".join(k)))
+            raise InputError("target %s: row %s has no value" % (t["key"], ",".join(k)))
         out.append(Target(t["key"], row["value"], t.get("weight", 1.0), row["sd"],
                           "%s: %s" % (os.path.basename(csv_path), ",".join(k))))
     return out
@@ -659,6 +1027,9 @@ def _start_namespace(phase, state, targets_by_key):
     st = phase.get("start", {})
     for k, v in st.items():
         if isinstance(v, str) and v.startswith("target:"):
+            if v[len("target:"):] not in targets_by_key:
+                raise InputError("phase %s: start %s = %r: no such target"
+                                 % (phase.get("name"), k, v))
             v = targets_by_key[v[len("target:"):]].value
         elif isinstance(v, str):
             v = evaluate_expressions({k: v}, ns)[k]
@@ -723,9 +1094,11 @@ def run_config(path, phases=None, dry_run=False, lmp=None, np_=None, workdir=Non
     """
     cfg, root = load_config(path)
     csv_path = _resolve(root, os.environ.get("CDEM_TARGETS") or cfg.get(
-        "targets_csv", "/work/shared/data/calibration_targets.csv"))
+        "targets_csv", "potentials/calibration_targets.csv"))
     csv_table = load_targets_csv(csv_path, cfg.get("target_column", "lab_mean")) \
         if os.path.exists(csv_path) else None
+    # everything is checked before the first simulation (InputError otherwise)
+    validate_config(cfg, root, path, csv_table, csv_path)
     wd = workdir or _resolve(root, cfg.get("workdir", "calibration_runs"))
     state = dict(cfg.get("initial_state", {}))
     results = {"config": os.path.abspath(path), "resolution": cfg.get("resolution"),
@@ -742,7 +1115,7 @@ def run_config(path, phases=None, dry_run=False, lmp=None, np_=None, workdir=Non
     names = [ph["name"] for ph in cfg["phases"]]
     for want in phases or []:
         if want not in names:
-            raise ValueError("no phase %r (have %s)" % (want, ", ".join(names)))
+            raise InputError("no phase %r (have %s)" % (want, ", ".join(names)))
     for phase in cfg["phases"]:
         if phases and phase["name"] not in phases:
             continue
@@ -793,4 +1166,7 @@ def run_config(path, phases=None, dry_run=False, lmp=None, np_=None, workdir=Non
         os.makedirs(wd, exist_ok=True)
         with open(prev_path, "w") as fh:
             json.dump(results, fh, indent=1)
+        if res.get("failure"):
+            out("   phase %s failed (%s): later phases not run" % (phase["name"], res["failure"]))
+            break
     return results

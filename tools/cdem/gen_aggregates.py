@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import InputError
 
-# Reference grading of the study's max-16 mm concrete (spec 2.3,
+# Reference grading of the study's max-16 mm concrete (doc/theory/specimens_measurement.md#aggregate-grading,
 # data/aggregate_grading.csv): class bounds in mm and measured volume
 # fraction of the concrete per class (37 % in all).
 REFERENCE_GRADING = [  # (d_lo_mm, d_hi_mm, fraction)
@@ -33,10 +33,10 @@ REFERENCE_GRADING = [  # (d_lo_mm, d_hi_mm, fraction)
 ]
 REFERENCE_DMAX_MM = 16.0
 
-# size-effect concretes: maximum aggregate size (spec 2.3)
+# size-effect concretes: maximum aggregate size (doc/theory/specimens_measurement.md#aggregate-grading)
 DMAX_MM = {"C05": 5.25, "C10": 10.5, "C20": 21.0}
 SCALED_DMIN_OVER_DMAX = 0.381   # gravel fractions 2-5.25, 4-10.5, 8-21 mm
-SCALED_TOTAL_FRACTION = 0.35    # gravel volume fraction, spec 2.3 (derived, assumed 2.65 t/m^3)
+SCALED_TOTAL_FRACTION = 0.35    # gravel volume fraction, doc/theory/specimens_measurement.md#aggregate-grading (derived, assumed 2.65 t/m^3)
 
 
 class Grading:
@@ -72,11 +72,11 @@ class Grading:
 
 def reference_grading():
     return Grading([(a * 1e-3, b * 1e-3, f) for a, b, f in REFERENCE_GRADING],
-                   "reference grading of the max-16 mm concrete (spec 2.3)")
+                   "reference grading of the max-16 mm concrete (doc/theory/specimens_measurement.md#aggregate-grading)")
 
 
 def scaled_grading(dmax, total=SCALED_TOTAL_FRACTION, dmin_over_dmax=SCALED_DMIN_OVER_DMAX):
-    """Reference grading mapped onto d/d_max in [dmin_over_dmax, 1] (project assumption, spec 2.3).
+    """Reference grading mapped onto d/d_max in [dmin_over_dmax, 1] (project assumption, doc/theory/specimens_measurement.md#aggregate-grading).
 
     The map is geometric: log(d/d_max) is scaled by log(0.381)/log(5/16), so the
     sieve series keeps its constant ratio between class bounds; class fractions

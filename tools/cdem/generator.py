@@ -31,7 +31,7 @@ from .gen_pack import RADIUS_DISTRIBUTIONS, draw_radii, morton_order, pack
 VERSION = "1.1"
 DEFAULT_NOTCH_WIDTH = 2.0e-3    # m, independent of the resolution (scaled with --scale)
 
-BEAMS = {  # spec 2.5 / data/beams.csv, metres
+BEAMS = {  # doc/theory/specimens_measurement.md#notched-beams-d1-d3 / data/beams.csv, metres
     "D1": dict(D=0.100, L=0.400, S=0.300, a0=0.020, b=0.100),
     "D2": dict(D=0.200, L=0.800, S=0.600, a0=0.040, b=0.100),
     "D3": dict(D=0.400, L=1.600, S=1.200, a0=0.080, b=0.100),

@@ -27,8 +27,11 @@ import gzip
 import io
 import os
 import re
+import warnings
 
 import numpy as np
+
+from .errors import InputError, InputWarning
 
 __all__ = [
     "Snapshot", "iter_dump", "read_dump", "read_dump_custom", "read_dump_local",
@@ -117,13 +120,16 @@ def _expand(path):
     return sorted(files, key=key)
 
 
-def _parse_rows(lines, ncol):
+def _parse_rows(lines, ncol, where="dump"):
     if not lines:
         return np.zeros((0, ncol))
-    arr = np.loadtxt(lines, ndmin=2, dtype=float, comments=None)
+    try:
+        arr = np.loadtxt(lines, ndmin=2, dtype=float, comments=None)
+    except ValueError as e:
+        raise InputError("%s: unreadable data rows (%s)" % (where, e)) from None
     if arr.shape[1] != ncol:
-        raise ValueError("dump rows have %d values, header names %d columns"
-                         % (arr.shape[1], ncol))
+        raise InputError("%s: dump rows have %d values, header names %d columns"
+                         % (where, arr.shape[1], ncol))
     return arr
 
 
@@ -140,56 +146,102 @@ def _to_columns(arr, names, int_columns):
     return out
 
 
+class _Truncated(Exception):
+    """End of file inside a snapshot (the file is still being written)."""
+
+
+def _line(fh):
+    """Next line; _Truncated at end of file or on a last line without newline
+    (LAMMPS ends every line it writes with one: a line without it is cut)."""
+    line = fh.readline()
+    if not line or not line.endswith("\n"):
+        raise _Truncated()
+    return line
+
+
 def _iter_one_file(path, rename, int_columns):
+    """Snapshots of one dump file.  An incomplete last snapshot (a running job's
+    dump, cut anywhere in its header or rows) is skipped with an InputWarning;
+    corrupt content elsewhere raises InputError naming the file and timestep."""
     with _open_text(path) as fh:
         timestep = time = units = None
+        nsnap = 0
+        pending = False             # header items read since the last complete snapshot
         while True:
             line = fh.readline()
             if not line:
+                if pending:
+                    warnings.warn("%s: last snapshot (timestep %s) has a header only -- the "
+                                  "file is still being written?  Skipped; %d complete "
+                                  "snapshot(s) read" % (path, timestep, nsnap),
+                                  InputWarning, stacklevel=3)
+                elif nsnap == 0:
+                    warnings.warn("%s: empty dump file (no snapshot yet): skipped" % path,
+                                  InputWarning, stacklevel=3)
                 return
+            start = line
             line = line.strip()
             if not line:
                 continue
-            if not line.startswith("ITEM:"):
-                raise ValueError("%s: expected an ITEM: line, got %r" % (path, line[:80]))
-            item = line[5:].strip()
-            if item == "UNITS":
-                units = fh.readline().strip()
-            elif item == "TIME":
-                time = float(fh.readline())
-            elif item == "TIMESTEP":
-                timestep = int(fh.readline())
-            elif item.startswith("NUMBER OF "):
-                label = item[len("NUMBER OF "):].strip()
-                count = int(fh.readline())
-                box_style = ""
-                box = None
-                line = fh.readline().strip()
-                if line.startswith("ITEM: BOX BOUNDS"):
-                    box_style = line[len("ITEM: BOX BOUNDS"):].strip()
-                    box = np.array([[float(v) for v in fh.readline().split()]
-                                    for _ in range(3)])
-                    line = fh.readline().strip()
-                if not line.startswith("ITEM: "):
-                    raise ValueError("%s: missing column header after NUMBER OF %s"
-                                     % (path, label))
-                header = line[6:].split()
-                names = header[1:] if header and header[0] == label else header
-                if rename:
-                    names = [rename.get(n, n) for n in names]
-                rows = [fh.readline() for _ in range(count)]
-                if count and not rows[-1]:
-                    raise ValueError("%s: truncated snapshot at timestep %s"
-                                     % (path, timestep))
-                snap = _to_columns(_parse_rows(rows, len(names)), names, int_columns)
-                snap.timestep, snap.time, snap.units = timestep, time, units
-                snap.count, snap.label = count, label
-                snap.box, snap.box_style = box, box_style
-                snap.columns, snap.source = names, path
-                yield snap
-                time = None
-            else:
-                raise ValueError("%s: unknown dump item %r" % (path, item))
+            try:
+                if not start.endswith("\n"):
+                    raise _Truncated()
+                if not line.startswith("ITEM:"):
+                    raise InputError("%s: expected an ITEM: line after %d snapshot(s), got %r"
+                                     % (path, nsnap, line[:80]))
+                item = line[5:].strip()
+                pending = True
+                if item == "UNITS":
+                    units = _line(fh).strip()
+                elif item == "TIME":
+                    time = _number(float, _line(fh), path, "TIME", timestep)
+                elif item == "TIMESTEP":
+                    timestep = _number(int, _line(fh), path, "TIMESTEP", timestep)
+                elif item.startswith("NUMBER OF "):
+                    label = item[len("NUMBER OF "):].strip()
+                    count = _number(int, _line(fh), path, item, timestep)
+                    box_style = ""
+                    box = None
+                    line = _line(fh).strip()
+                    if line.startswith("ITEM: BOX BOUNDS"):
+                        box_style = line[len("ITEM: BOX BOUNDS"):].strip()
+                        box = np.array([[_number(float, v, path, "BOX BOUNDS", timestep)
+                                         for v in _line(fh).split()] for _ in range(3)])
+                        line = _line(fh).strip()
+                    if not line.startswith("ITEM: "):
+                        raise InputError("%s: missing column header after NUMBER OF %s "
+                                         "(timestep %s)" % (path, label, timestep))
+                    header = line[6:].split()
+                    names = header[1:] if header and header[0] == label else header
+                    if rename:
+                        names = [rename.get(n, n) for n in names]
+                    rows = [_line(fh) for _ in range(count)]
+                    where = "%s, timestep %s" % (path, timestep)
+                    snap = _to_columns(_parse_rows(rows, len(names), where), names,
+                                       int_columns)
+                    snap.timestep, snap.time, snap.units = timestep, time, units
+                    snap.count, snap.label = count, label
+                    snap.box, snap.box_style = box, box_style
+                    snap.columns, snap.source = names, path
+                    nsnap += 1
+                    pending = False
+                    yield snap
+                    time = None
+                else:
+                    raise InputError("%s: unknown dump item %r" % (path, item))
+            except _Truncated:
+                warnings.warn("%s: last snapshot (timestep %s) is incomplete -- the file is "
+                              "still being written?  Skipped; %d complete snapshot(s) read"
+                              % (path, timestep, nsnap), InputWarning, stacklevel=3)
+                return
+
+
+def _number(kind, text, path, item, timestep):
+    try:
+        return kind(text.strip()) if isinstance(text, str) else kind(text)
+    except ValueError:
+        raise InputError("%s: bad value %r after ITEM: %s (timestep %s)"
+                         % (path, text.strip()[:40], item, timestep)) from None
 
 
 def iter_dump(path, rename=None, int_columns=INT_COLUMNS):
@@ -387,6 +439,11 @@ def read_columns(path, names=None):
             s = line.strip()
             if not s:
                 continue
+            if not line.endswith("\n") and not s.startswith("#"):
+                # last line cut by a running job (fix print writes whole lines)
+                warnings.warn("%s: last line %r has no end of line (file still being "
+                              "written?): skipped" % (path, s[:60]), InputWarning, stacklevel=2)
+                break
             if s.startswith("#"):
                 if ncol is None:
                     comments.append(s.lstrip("#").split())
@@ -409,9 +466,15 @@ def read_columns(path, names=None):
         header = list(names)
     if ncol is None:
         ncol = len(header) if header else 0
+        if not header and comments:
+            header = comments[-1]       # header-only file: the last comment line
+            ncol = len(header)
     if header is None:
         header = ["col%d" % i for i in range(ncol)]
-    arr = np.array(rows, dtype=float).reshape(-1, ncol)
+    if len(header) != ncol:
+        raise InputError("%s: %d column names given for %d data columns"
+                         % (path, len(header), ncol))
+    arr = np.array(rows, dtype=float).reshape(len(rows), ncol)
     out = Table()
     for j, n in enumerate(header):
         col = arr[:, j]

@@ -1,8 +1,12 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: granular normal sub-model "hooke/deform"
 ------------------------------------------------------------------------- */
 
-#include "gran_sub_mod_normal_deform.h"
+#include "gran_sub_mod_normal_hooke_deform.h"
 
 #include "cdem_contact_law.h"
 #include "domain.h"

@@ -1,4 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: granular tangential sub-model "linear_history/ratio"
    LAMMPS' linear_history (incremental shear spring kept in the contact
    plane, Coulomb slip at mu F_n) with k_s = k_n / kappa*, k_n taken from
@@ -10,8 +14,8 @@ GranSubModStyle(linear_history/ratio,GranSubModTangentialLinearHistoryRatio,TANG
 // clang-format on
 #else
 
-#ifndef GRAN_SUB_MOD_TANGENTIAL_RATIO_H
-#define GRAN_SUB_MOD_TANGENTIAL_RATIO_H
+#ifndef GRAN_SUB_MOD_TANGENTIAL_LINEAR_HISTORY_RATIO_H
+#define GRAN_SUB_MOD_TANGENTIAL_LINEAR_HISTORY_RATIO_H
 
 #include "gran_sub_mod_tangential.h"
 

@@ -1,11 +1,15 @@
 /* ----------------------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: granular tangential sub-model "linear_history/ratio"
 ------------------------------------------------------------------------- */
 
-#include "gran_sub_mod_tangential_ratio.h"
+#include "gran_sub_mod_tangential_linear_history_ratio.h"
 
 #include "error.h"
-#include "gran_sub_mod_normal_deform.h"
+#include "gran_sub_mod_normal_hooke_deform.h"
 #include "granular_model.h"
 
 using namespace LAMMPS_NS;

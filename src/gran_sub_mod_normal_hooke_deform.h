@@ -1,7 +1,11 @@
 /* -*- c++ -*- ----------------------------------------------------------
+   Part of concrete-dem (LAMMPS styles for DEM fracture of concrete).
+   Distributed under the GNU General Public License version 2, as LAMMPS
+   itself; see the file LICENSE.
+
    concrete-dem: granular normal sub-model "hooke/deform"
    Linear (Hookean) contact whose stiffness follows the deformability
-   method, k_n = E* A_c / (R_i + R_j), see doc/pair_granular_deform.md.
+   method, k_n = E* A_c / (R_i + R_j), see doc/gran_sub_mod_normal_hooke_deform.md.
 ------------------------------------------------------------------------- */
 #ifdef GRAN_SUB_MOD_CLASS
 // clang-format off
@@ -9,8 +13,8 @@ GranSubModStyle(hooke/deform,GranSubModNormalHookeDeform,NORMAL);
 // clang-format on
 #else
 
-#ifndef GRAN_SUB_MOD_NORMAL_DEFORM_H
-#define GRAN_SUB_MOD_NORMAL_DEFORM_H
+#ifndef GRAN_SUB_MOD_NORMAL_HOOKE_DEFORM_H
+#define GRAN_SUB_MOD_NORMAL_HOOKE_DEFORM_H
 
 #include "gran_sub_mod_normal.h"
 
