@@ -4,6 +4,8 @@
     tools/run_beam.py --size D1 --material C10 --rmin 1e-3 --rmax 2e-3 --vplaten 0.01 --out out/beams/D1
     tools/run_beam.py --data out/beams/D1/specimen/D1_C10 --vplaten 0.005 --out out/beams/D1_v0005
     tools/run_beam.py ... --var gravity 1 --var damping 0.7      # any deck variable
+    tools/run_beam.py ... --restart-every 20000     # checkpoint every 20000 steps
+    tools/run_beam.py ... --restart-every 20000 --resume    # continue after a kill
 
 Writes into OUT: specimen/<size>_<material>.{data,vars,json} (unless --data is given), the
 deck's outputs (curve.txt, events.txt, atoms/bonds.<step>.txt, meta.txt, results.txt,
@@ -11,10 +13,20 @@ log.lammps), tools/postprocess curve (+ events) outputs, and run.json: particle 
 counts, steps, time step, LAMMPS wall time, peak load, sigma_N, CMOD at peak and the
 number of quasi-static warnings.  Progress lines of the deck are echoed while it runs.
 Used by tools/run-main.sh's documentation, bench/quasistatic/*.py and by hand.
+
+Resumable runs (doc/examples.md, "Resumable runs"): --restart-every K makes the deck write a
+checkpoint every K steps (-var restart_every K: OUT/checkpoint.{1,2}.restart, alternating,
+and OUT/checkpoint.state); --resume continues from the last one (-var resume 1): give the
+same command again plus --resume.  The logs of the earlier process are kept as
+log.lammps.1, stdout.txt.1, command.txt.1 (then .2, ...).  The deck calls
+``run_beam.py --out OUT --trim-to-checkpoint`` itself to cut curve.txt, events.txt,
+dumps.txt and the snapshots back to the checkpoint's step before it appends to them.
 """
 import argparse
+import glob
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -55,11 +67,20 @@ def generate(prefix, size="D1", material="C10", rmin=0.75e-3, rmax=1.5e-3, seed=
 
 
 def run(data, out, material="C10", bond="parallel", vplaten=0.005, np_=2, variables=None,
-        echo=True, every=10.0):
-    """Run examples/beam/in.beam on ``data`` into ``out``; returns the LAMMPS wall time (s)."""
+        echo=True, every=10.0, restart_every=0, resume=False):
+    """Run examples/beam/in.beam on ``data`` into ``out``; returns the LAMMPS wall time (s).
+    restart_every K > 0: a checkpoint every K steps; resume: continue from the last
+    checkpoint in ``out`` (the logs of the earlier process are renamed *.1, *.2, ...)."""
     os.makedirs(out, exist_ok=True)
     v = {"root": ROOT, "data": os.path.abspath(data), "material": material, "bond": bond,
          "vplaten": vplaten, "outdir": os.path.abspath(out)}
+    if restart_every:
+        v["restart_every"] = int(restart_every)
+    if resume:
+        if not os.path.exists(os.path.join(out, "checkpoint.state")):
+            raise RuntimeError("--resume: no checkpoint in %s (run with --restart-every K)" % out)
+        v["resume"] = 1
+        keep_logs(out)
     v.update(variables or {})
     cmd = ["mpirun", "-np", str(np_), lmp_path(), "-in",
            os.path.join(ROOT, "examples", "beam", "in.beam"),
@@ -88,6 +109,70 @@ def run(data, out, material="C10", bond="parallel", vplaten=0.005, np_=2, variab
             tail = fh.read()[-3000:]
         raise RuntimeError("LAMMPS failed (%d) in %s:\n%s" % (p.returncode, out, tail))
     return time.time() - t0
+
+
+def keep_logs(out):
+    """Rename log.lammps, stdout.txt, command.txt of an earlier process to NAME.<n>."""
+    n = 1
+    while any(os.path.exists(os.path.join(out, "%s.%d" % (f, n)))
+              for f in ("log.lammps", "stdout.txt", "command.txt")):
+        n += 1
+    for f in ("log.lammps", "stdout.txt", "command.txt"):
+        if os.path.exists(os.path.join(out, f)):
+            os.replace(os.path.join(out, f), os.path.join(out, "%s.%d" % (f, n)))
+
+
+def read_state(path):
+    """checkpoint.state (``variable NAME STYLE VALUE`` lines) -> {NAME: VALUE string}."""
+    st = {}
+    with open(path) as fh:
+        for line in fh:
+            p = line.split()
+            if len(p) >= 4 and p[0] == "variable":
+                st[p[1]] = " ".join(p[3:])
+    return st
+
+
+def trim_to_checkpoint(out):
+    """Cut the outputs in ``out`` back to the checkpoint named by out/checkpoint.state (called
+    by examples/common/resume.lmp before a resumed run appends to them): curve.txt,
+    events.txt and dumps.txt to their sizes at the checkpoint (checkpoint.<slot>.sizes),
+    snapshots atoms/bonds.<step>.txt of later steps removed, the pending peak candidate
+    restored from its hard link if a later new maximum deleted it, results.txt removed.
+    Writes out/checkpoint.trimmed when done; returns the checkpoint's step."""
+    st = read_state(os.path.join(out, "checkpoint.state"))
+    step, slot = int(float(st["ck_step"])), int(float(st["ck_slot"]))
+    base = os.path.join(out, "checkpoint.%d" % slot)
+    if not os.path.exists(base + ".restart"):
+        raise SystemExit("trim: %s.restart missing" % base)
+    sizes = {}
+    with open(base + ".sizes") as fh:
+        for line in fh:
+            p = line.split(None, 1)
+            if len(p) == 2 and p[1].strip() != "total":
+                sizes[os.path.basename(p[1].strip())] = int(p[0])
+    for name, n in sizes.items():
+        path = os.path.join(out, name)
+        if not os.path.exists(path) or os.path.getsize(path) < n:
+            raise SystemExit("trim: %s is shorter than at the checkpoint (%d bytes)" % (path, n))
+        if os.path.getsize(path) > n:
+            os.truncate(path, n)
+    for kind in ("atoms", "bonds"):
+        for f in glob.glob(os.path.join(out, kind + ".*.txt")):
+            m = re.match(r"%s\.(\d+)\.txt$" % kind, os.path.basename(f))
+            if m and int(m.group(1)) > step:
+                os.remove(f)
+        cand = int(float(st.get("cand_step", -1)))
+        snap = os.path.join(out, "%s.%d.txt" % (kind, cand))
+        link = "%s.cand.%s.txt" % (base, kind)
+        if cand >= 0 and not os.path.exists(snap) and os.path.exists(link):
+            os.link(link, snap)
+    for f in ("results.txt",):
+        if os.path.exists(os.path.join(out, f)):
+            os.remove(os.path.join(out, f))
+    with open(os.path.join(out, "checkpoint.trimmed"), "w") as fh:
+        fh.write("%d\n" % step)
+    return step
 
 
 def last_progress(log):
@@ -153,15 +238,29 @@ def main(argv=None):
     p.add_argument("--np", type=int, default=2)
     p.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                    help="extra deck variable (repeatable)")
+    p.add_argument("--restart-every", type=int, default=0, metavar="K",
+                   help="write a checkpoint every K steps (a multiple of the deck's ncheck, "
+                        "500 by default; 0 = none)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint in OUT (same options otherwise)")
+    p.add_argument("--trim-to-checkpoint", action="store_true",
+                   help="(called by the deck on resume) cut the outputs in OUT back to "
+                        "OUT/checkpoint.state's step and exit")
     p.add_argument("--no-post", action="store_true", help="skip tools/postprocess")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    if a.trim_to_checkpoint:
+        step = trim_to_checkpoint(a.out)
+        print("run_beam: outputs in %s cut back to step %d" % (a.out, step))
+        return 0
     gen_wall = None
     data = a.data
     if not data:
         data = os.path.join(a.out, "specimen", "%s_%s" % (a.size, a.material))
-        gen_wall = generate(data, a.size, a.material, a.rmin, a.rmax, a.seed)
-    wall = run(data, a.out, a.material, a.bond, a.vplaten, a.np, dict(a.var), echo=not a.quiet)
+        if not (a.resume and os.path.exists(data + ".data")):
+            gen_wall = generate(data, a.size, a.material, a.rmin, a.rmax, a.seed)
+    wall = run(data, a.out, a.material, a.bond, a.vplaten, a.np, dict(a.var), echo=not a.quiet,
+               restart_every=a.restart_every, resume=a.resume)
     if not a.no_post:
         postprocess(a.out)
     row = summarise(a.out, wall, gen_wall)
