@@ -77,8 +77,8 @@ void BondBPMParallel::coeff(int narg, char **arg)
   p.phi = utils::numeric(FLERR, arg[7], false, lmp) * deg;
   p.a = utils::numeric(FLERR, arg[8], false, lmp);
   p.phi_r = utils::numeric(FLERR, arg[9], false, lmp) * deg;
-  const std::string msg = cdem::validate(p);
-  if (!msg.empty()) error->all(FLERR, "Bond style bpm/parallel, bond type {}: {}", arg[0], msg);
+  const cdem::ParamError bad = p.validate();
+  if (!bad.ok()) error->all(FLERR, "Bond style bpm/parallel, bond type {}: {}", arg[0], bad.message());
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
@@ -160,16 +160,20 @@ void BondBPMParallel::read_coeffs(FILE *fp)
   }
 }
 
+cdem::ParallelBondSection BondBPMParallel::section(int type, int i1, int i2) const
+{
+  return cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
+}
+
 double BondBPMParallel::normal_stiffness(int type, int i1, int i2) const
 {
-  const cdem::ParallelBondSection g =
-      cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
+  const cdem::ParallelBondSection g = section(type, i1, i2);
   return g.kn * g.A;
 }
 
-void BondBPMParallel::init_state(int, int, int, double *state)
+void BondBPMParallel::init_state(int type, int i1, int i2, double *state)
 {
-  for (int d = 0; d < nstate; d++) state[d] = 0.0;
+  cdem::init_state(params[type], section(type, i1, i2), *reinterpret_cast<ParallelBondState *>(state));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -178,8 +182,7 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
                                int eflag)
 {
   const cdem::ParallelBondParams &p = params[type];
-  const cdem::ParallelBondSection g =
-      cdem::make_section(p, atom->radius[i1], atom->radius[i2], thickness, dim);
+  const cdem::ParallelBondSection g = section(type, i1, i2);
   auto *s = reinterpret_cast<ParallelBondState *>(h + H_STATE);
   if (k.increments) {
     carry(k, s->fs);
@@ -195,17 +198,17 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
   inc.dtht = k.dtht;
   const cdem::ParallelBondOutcome out = cdem::update(p, g, *s, inc, moments);
 
-  if (out.failed) {
-    const int tension = out.failed == cdem::FAIL_TENSION;
-    record_event(i1, i2, k.xc, tension ? EV_TENSION : EV_SHEAR, out.energy, tension ? 0.0 : 90.0);
+  if (out.broke) {
+    record_event(i1, i2, k.xc, out.mode == cdem::FAIL_TENSION ? EV_TENSION : EV_SHEAR,
+                 out.energy_released, out.mode_mix);
     if (damage_flag) set_damage(i1, i2, 1.0);
   }
   if (out.removed) return 0;
 
-  // force on i2, torques on both (contact-point arms d1 n and -d2 n)
+  // force on i2, torques on both (contact-point arms d1 n and -d2 n); moments from the state
   double f2[3], t1[3], t2[3], nxfs[3];
-  for (int c = 0; c < 3; c++) f2[c] = -s->fn * k.n[c] + s->fs[c];
-  cdem::cross(k.n, s->fs, nxfs);
+  for (int c = 0; c < 3; c++) f2[c] = -out.fn * k.n[c] + out.fs[c];
+  cdem::cross(k.n, out.fs, nxfs);
   for (int c = 0; c < 3; c++) {
     t2[c] = s->mb[c] + s->mt * k.n[c] - k.d2 * nxfs[c];
     t1[c] = -s->mb[c] - s->mt * k.n[c] - k.d1 * nxfs[c];
@@ -228,8 +231,7 @@ double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforc
   double h[H_STATE + ParallelBondState::size];
   if (!fetch_history(i, j, h)) return 0.0;
   const auto *s = reinterpret_cast<const ParallelBondState *>(h + H_STATE);
-  const cdem::ParallelBondSection g =
-      cdem::make_section(params[type], atom->radius[i], atom->radius[j], thickness, dim);
+  const cdem::ParallelBondSection g = section(type, i, j);
   const double r = sqrt(rsq);
   fforce = -s->fn / r;    // LAMMPS sign: fforce > 0 pushes apart
   svector[0] = s->fn;

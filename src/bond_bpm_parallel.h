@@ -43,6 +43,7 @@ class BondBPMParallel : public BondBPMEvolving {
   void write_coeffs(FILE *) override;
   void read_coeffs(FILE *) override;
   double normal_stiffness(int type, int i1, int i2) const override;
+  cdem::ParallelBondSection section(int type, int i1, int i2) const;    // cdem::make_section of a bond
   void init_state(int type, int i1, int i2, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;
 };

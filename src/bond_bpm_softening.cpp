@@ -9,7 +9,6 @@
 #include "bond_bpm_softening.h"
 
 #include "atom.h"
-#include "cdem_contact_law.h"
 #include "comm.h"
 #include "error.h"
 #include "fix_bond_history.h"
@@ -40,7 +39,7 @@ void BondBPMSoftening::allocate()
   const int np1 = atom->nbondtypes + 1;
   memory->create(setflag, np1, "bond:setflag");
   for (int i = 1; i < np1; i++) setflag[i] = 0;
-  coeffs.resize(np1);
+  params.resize(np1);
 }
 
 int BondBPMSoftening::parse_keyword(int narg, char **arg, int iarg)
@@ -48,8 +47,8 @@ int BondBPMSoftening::parse_keyword(int narg, char **arg, int iarg)
   if (strcmp(arg[iarg], "dtol") == 0) {
     if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "bond_style bpm/softening dtol", error);
     dtol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-    const std::string msg = cdem::validate_dtol(dtol);
-    if (!msg.empty()) error->all(FLERR, "Bond style bpm/softening: {}", msg);
+    const cdem::ParamError bad = cdem::validate_dtol(dtol);
+    if (!bad.ok()) error->all(FLERR, "Bond style bpm/softening: {}", bad.message());
     return 2;
   }
   return BondBPMEvolving::parse_keyword(narg, arg, iarg);
@@ -69,28 +68,17 @@ void BondBPMSoftening::coeff(int narg, char **arg)
   int ilo, ihi;
   utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
 
-  TypeCoeff c;
-  c.form = strcmp(arg[1], "modulus") == 0 ? MODULUS : STIFFNESS;
-  double *v[7] = {&c.kn_or_E, &c.ks_or_kappa, &c.Sn_or_sn, &c.Ss_or_ss, &c.ufn, &c.ufs, &c.mu};
+  cdem::SofteningBondParams p;
+  p.form = strcmp(arg[1], "modulus") == 0 ? cdem::SOFT_MODULUS : cdem::SOFT_STIFFNESS;
+  double *v[7] = {&p.kn_or_E, &p.ks_or_kappa, &p.Sn_or_sn, &p.Ss_or_ss, &p.ufn, &p.ufs, &p.mu};
   for (int k = 0; k < 7; k++) *v[k] = utils::numeric(FLERR, arg[2 + k], false, lmp);
-
-  if (c.form == STIFFNESS) {
-    // per unit thickness: the elastic limits do not depend on t, check now
-    const cdem::SofteningBondParams p = {c.kn_or_E, c.ks_or_kappa, c.Sn_or_sn, c.Ss_or_ss,
-                                         c.ufn,     c.ufs,         c.mu};
-    const std::string msg = cdem::validate(p);
-    if (!msg.empty()) error->all(FLERR, "Bond style bpm/softening, bond type {}: {}", arg[0], msg);
-  } else {
-    const char *names[7] = {"E", "kappa", "sigma_n", "sigma_s", "ufn", "ufs", "mu"};
-    for (int k = 0; k < 7; k++)
-      if (!(k == 6 ? *v[k] >= 0.0 : *v[k] > 0.0) || !std::isfinite(*v[k]))
-        error->all(FLERR, "Bond style bpm/softening, bond type {}: {} = {} must be {}", arg[0],
-                   names[k], *v[k], k == 6 ? ">= 0" : "> 0");
-    // u_e = sigma L / E depends on the particle radii: checked per bond (init_state)
-  }
+  // stiffness form: everything; modulus form: u_e = sigma L / E depends on the
+  // particle radii and is checked per bond (init_state)
+  const cdem::ParamError bad = p.validate();
+  if (!bad.ok()) error->all(FLERR, "Bond style bpm/softening, bond type {}: {}", arg[0], bad.message());
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
-    coeffs[i] = c;
+    params[i] = p;
     setflag[i] = 1;
     count++;
   }
@@ -121,7 +109,7 @@ void BondBPMSoftening::write_coeffs(FILE *fp)
   std::vector<double> v(NSOFT * nt, 0.0);
   std::vector<int> set(2 * nt, 0);    // setflag, form
   for (int t = 1; t <= nt; t++) {
-    const TypeCoeff &c = coeffs[t];
+    const cdem::SofteningBondParams &c = params[t];
     set[2 * (t - 1)] = setflag[t];
     set[2 * (t - 1) + 1] = c.form;
     const double w[NSOFT] = {c.kn_or_E, c.ks_or_kappa, c.Sn_or_sn, c.Ss_or_ss, c.ufn, c.ufs, c.mu};
@@ -146,7 +134,7 @@ void BondBPMSoftening::read_coeffs(FILE *fp)
   for (int t = 1; t <= nt; t++) {
     setflag[t] = set[2 * (t - 1)];
     if (!setflag[t]) continue;
-    TypeCoeff &c = coeffs[t];
+    cdem::SofteningBondParams &c = params[t];
     c.form = set[2 * (t - 1) + 1];
     const double *w = &v[NSOFT * (t - 1)];
     c.kn_or_E = w[0];
@@ -161,7 +149,7 @@ void BondBPMSoftening::read_coeffs(FILE *fp)
 
 double BondBPMSoftening::normal_stiffness(int type, int i1, int i2) const
 {
-  return bond_params(type, i1, i2).kn;
+  return section(type, i1, i2).kn;
 }
 
 void BondBPMSoftening::init_style()
@@ -172,27 +160,19 @@ void BondBPMSoftening::init_style()
                "while bonded, use overlay/pair no (found yes)");
 }
 
-cdem::SofteningBondParams BondBPMSoftening::bond_params(int type, int i1, int i2) const
+cdem::SofteningBondSection BondBPMSoftening::section(int type, int i1, int i2) const
 {
-  const TypeCoeff &c = coeffs[type];
-  if (c.form == STIFFNESS) {
-    const double t = dim == 2 ? thickness : 1.0;
-    return {c.kn_or_E * t, c.ks_or_kappa * t, c.Sn_or_sn * t, c.Ss_or_ss * t, c.ufn, c.ufs, c.mu};
-  }
-  const double Ri = atom->radius[i1], Rj = atom->radius[i2];
-  const double Ac = cdem::contact_area(std::min(Ri, Rj), thickness, dim);
-  const double kn = c.kn_or_E * Ac / (Ri + Rj);
-  return {kn, kn / c.ks_or_kappa, c.Sn_or_sn * Ac, c.Ss_or_ss * Ac, c.ufn, c.ufs, c.mu};
+  return cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
 }
 
 void BondBPMSoftening::init_state(int type, int i1, int i2, double *state)
 {
-  const cdem::SofteningBondParams p = bond_params(type, i1, i2);
-  const std::string msg = cdem::validate(p);
-  if (!msg.empty())
+  const cdem::SofteningBondSection g = section(type, i1, i2);
+  const cdem::ParamError bad = cdem::validate_section(params[type], g);
+  if (!bad.ok())
     error->one(FLERR, "Bond style bpm/softening, bond {}-{} of type {}: {}", atom->tag[i1],
-               atom->tag[i2], type, msg);
-  cdem::init_state(p, *reinterpret_cast<SofteningBondState *>(state));
+               atom->tag[i2], type, bad.message());
+  cdem::init_state(params[type], g, *reinterpret_cast<SofteningBondState *>(state));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -200,7 +180,8 @@ void BondBPMSoftening::init_state(int type, int i1, int i2, double *state)
 int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, double *h,
                                 int eflag)
 {
-  const cdem::SofteningBondParams p = bond_params(type, i1, i2);
+  const cdem::SofteningBondParams &p = params[type];
+  const cdem::SofteningBondSection g = section(type, i1, i2);
   auto *s = reinterpret_cast<SofteningBondState *>(h + H_STATE);
   if (k.increments) {
     carry(k, s->us);
@@ -210,15 +191,15 @@ int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, d
   cdem::SofteningBondIncrement inc;
   inc.un = k.r - h[H_R0];
   for (int c = 0; c < 3; c++) inc.dus[c] = k.dus[c];
-  const cdem::SofteningOutcome out = cdem::update(p, *s, inc, dtol);
+  const cdem::SofteningBondOutcome out = cdem::update(p, g, *s, inc, dtol);
 
   if (out.started_softening)
-    record_event(i1, i2, k.xc, EV_SOFTENING, out.dissipated, out.mode_mix);
+    record_event(i1, i2, k.xc, EV_SOFTENING, out.energy_released, out.mode_mix);
   if (out.broke) {
-    record_event(i1, i2, k.xc, EV_SOFT_BROKEN, out.dissipated, out.mode_mix);
+    record_event(i1, i2, k.xc, EV_SOFT_BROKEN, out.energy_released, out.mode_mix);
     if (damage_flag) set_damage(i1, i2, 1.0);
-    return 0;
   }
+  if (out.removed) return 0;
   if (damage_flag) set_damage(i1, i2, s->D);
 
   // force on i2; torques from the shear force at the contact point (arms d1 n, -d2 n)
@@ -229,7 +210,7 @@ int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, d
     t2[c] = -k.d2 * nxfs[c];
     t1[c] = -k.d1 * nxfs[c];
   }
-  const double ebond = eflag ? cdem::stored_energy(p, *s, inc.un) : 0.0;
+  const double ebond = eflag ? cdem::stored_energy(g, *s, inc.un) : 0.0;
   apply(i1, i2, f2, t1, t2, ebond, k);
   return 1;
 }
@@ -248,13 +229,13 @@ double BondBPMSoftening::single(int type, double rsq, int i, int j, double &ffor
   double h[H_STATE + SofteningBondState::size];
   if (!fetch_history(i, j, h)) return 0.0;
   const auto *s = reinterpret_cast<const SofteningBondState *>(h + H_STATE);
-  const cdem::SofteningBondParams p = bond_params(type, i, j);
+  const cdem::SofteningBondSection g = section(type, i, j);
   const double r = sqrt(rsq), un = r - h[H_R0];
-  const double fn = cdem::softening_normal_force(p, *s, un);
+  const double fn = cdem::softening_normal_force(g, *s, un);
   double fs[3];
-  cdem::softening_shear_force(p, *s, fs);    // -(1-D) ks us + D ff (ff: frictional element)
+  cdem::softening_shear_force(g, *s, fs);    // -(1-D) ks us + D ff (ff: frictional element)
   fforce = -fn / r;
-  const double stored = cdem::stored_energy(p, *s, un);
+  const double stored = cdem::stored_energy(g, *s, un);
   svector[0] = s->D;
   svector[1] = fn;
   svector[2] = cdem::norm(fs);

@@ -33,14 +33,9 @@ class BondBPMSoftening : public BondBPMEvolving {
   double single(int, double, int, int, double &) override;
 
  protected:
-  // bond_coeff forms: raw per-contact stiffness/strength, or moduli/stresses
-  // turned into per-contact values by the deformability method
-  enum Form { STIFFNESS = 0, MODULUS = 1 };
-  struct TypeCoeff {
-    int form;
-    double kn_or_E, ks_or_kappa, Sn_or_sn, Ss_or_ss, ufn, ufs, mu;
-  };
-  std::vector<TypeCoeff> coeffs;
+  // by bond type, either bond_coeff form (raw per-contact stiffness/strength,
+  // or moduli/stresses turned into per-contact values by the deformability method)
+  std::vector<cdem::SofteningBondParams> params;
   double dtol;
 
   void allocate();
@@ -50,7 +45,7 @@ class BondBPMSoftening : public BondBPMEvolving {
   void write_coeffs(FILE *) override;
   void read_coeffs(FILE *) override;
   double normal_stiffness(int type, int i1, int i2) const override;
-  cdem::SofteningBondParams bond_params(int type, int i1, int i2) const;
+  cdem::SofteningBondSection section(int type, int i1, int i2) const;    // cdem::make_section of a bond
   void init_state(int type, int i1, int i2, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;
 };

@@ -4,9 +4,35 @@
    itself; see the file LICENSE.
 
    concrete-dem: modified parallel bond kernel (doc/theory/parallel_bond.md#classic-parallel-bond, doc/theory/parallel_bond.md#modified-parallel-bond).
-   Header-only, no LAMMPS types.  The LAMMPS adapter computes the geometry,
-   rotates the stored vectors with the bond frame (cdem::rotate_with_frame)
-   and calls update() once per bond and step.
+   Header-only, no LAMMPS types.
+
+   Kernel interface (the same shape as cdem_softening_law.h; doc/theory/README.md):
+     ParallelBondParams   per bond type, as given to bond_coeff (angles in rad);
+                          p.validate() -> ParamError (cdem_vec.h): ok(), or
+                          param, value, rule; message() "<param> = <value><unit> <rule>"
+     ParallelBondSection  per bond: make_section(p, Ri, Rj, thickness, dim)
+                          (Rb, L, A, I, J, kn, ks)
+     ParallelBondState    per-bond history (fn, fs, mb, mt, status), 9 doubles;
+                          init_state(p, g, s) (all zero, PB_INTACT)
+     ParallelBondIncrement kinematic input of one step (un, dus, dthb, dtht)
+     update(p, g, s, inc, moments) -> ParallelBondOutcome, once per bond and step:
+       broke             a failure THIS step (tension, or shear: the bond may
+                         stay as a residual, see removed)
+       mode              FailMode of that failure: FAIL_TENSION, FAIL_SHEAR, else FAIL_NONE
+       removed           the adapter deletes the bond now (tension failure, shear
+                         failure while open, residual bond opened: removed
+                         without broke)
+       started_softening always false (no softening in this law)
+       energy_released   J, elastic energy released this step by a failure or a
+                         removal (see "Stored elastic energy"), 0 otherwise
+       mode_mix          degrees, 0 for a tension failure, 90 for a shear failure,
+                         0 when nothing failed
+       fn, fs            forces on j at the end of the step (copies of s.fn, s.fs;
+                         0 once removed); the moments stay in s (mb, mt)
+       sigma_max, tau_max, tau_c   Pa, the stresses of the strength check
+     Style option: moments (bool).  The adapter computes the geometry, moves
+     the stored vectors fs, mb into the new bond frame (BondBPMEvolving::carry,
+     cdem::frame_rotation) before calling update().
 
    Conventions: n = unit vector i -> j; fn > 0 is tension; force on j is
    -fn n + fs, on i +fn n - fs; moments on j are mb + mt n, on i the
@@ -34,15 +60,15 @@
      tau_max >= tau_c:     SHEAR, mb = mt = 0, bond becomes PB_RESIDUAL with
                            fn = min(fn, 0) and |fs| <= tan(phi_r) (-fn)
                            (direction kept).  If the bond is open (un > 0)
-                           it carries nothing: removed at once (failed SHEAR).
+                           it carries nothing: removed at once (mode SHEAR).
    Residual bond (status PB_RESIDUAL), frictional only, no moments:
-     un > 0: removed, failed = 0, energy = its stored energy;
+     un > 0: removed, broke = false, energy_released = its stored energy;
      else    fn = kn A un,  fs += -ks A dus,  |fs| <= tan(phi_r) (-fn).
      Output: sigma_max = fn/A, tau_max = |fs|/A, tau_c = tan(phi_r) sigma_n.
    Stored elastic energy:
      U = fn^2/(2 kn A) + |fs|^2/(2 ks A) + |mb|^2/(2 kn I) + mt^2/(2 ks J)
-   Outcome.energy = U(loaded this step) - U(after) for a failure or removal
-   this step, 0 otherwise (residual frictional slip is not counted).
+   Outcome.energy_released = U(loaded this step) - U(after) for a failure or
+   removal this step, 0 otherwise (residual frictional slip is not counted).
    moments = false: no bending/twisting work at all; mb = mt = 0 and the
    beta terms vanish (scene without rotational resistance).
 ------------------------------------------------------------------------- */
@@ -53,7 +79,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 namespace cdem {
@@ -68,12 +93,12 @@ struct ParallelBondParams {
   double phi;        // rad friction angle of the strength envelope, [0, pi/2)
   double a;          // cap multiplier >= 1
   double phi_r;      // rad residual friction angle, [0, pi/2)
+  ParamError validate() const;    // the first invalid value, in the order above
 };
 
 struct ParallelBondSection { double Rb, L, A, I, J, kn, ks; int dim; };    // kn, ks in Pa/m
 
 enum ParallelStatus { PB_INTACT = 0, PB_RESIDUAL = 1, PB_BROKEN = 2 };
-enum FailMode { FAIL_NONE = 0, FAIL_TENSION = 1, FAIL_SHEAR = 2 };
 
 struct ParallelBondState {
   double fn;        // normal force, tension positive (N)
@@ -91,21 +116,21 @@ struct ParallelBondIncrement {
   double dtht;       // (omega_j - omega_i) dt about n, 3D only
 };
 
+// Same field names as SofteningBondOutcome; see "Kernel interface" above.
 struct ParallelBondOutcome {
-  int failed;        // FailMode of a failure THIS step
-  int removed;       // 1: delete the bond now
-  double energy;     // elastic energy released this step (J)
+  bool broke;                 // a failure THIS step (mode says which)
+  int mode;                   // FailMode: FAIL_TENSION, FAIL_SHEAR, FAIL_NONE
+  bool removed;               // delete the bond now
+  bool started_softening;     // always false here
+  double energy_released;     // J, elastic energy released this step
+  double mode_mix;            // degrees: 0 tension failure, 90 shear failure
+  double fn;                  // N, normal force at the end of the step, tension +
+  double fs[3];               // N, shear force on j at the end of the step
   double sigma_max, tau_max, tau_c;    // Pa
 };
 
 namespace detail {
 constexpr double pi = 3.14159265358979323846;
-inline std::string bad(const char *name, double v, const char *unit, const char *rule)
-{
-  std::ostringstream os;
-  os << name << " = " << v << unit << " is invalid: must be " << rule;
-  return os.str();
-}
 inline bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 // angle in [0, 90) degrees; 1e-9 deg slack so that 90*pi/180 is rejected however it rounds
 inline bool angle_ok(double rad) { const double d = rad * 180.0 / pi; return d >= 0.0 && d < 90.0 - 1e-9; }
@@ -119,20 +144,19 @@ inline void cap(double *v, double limit)
 }
 }    // namespace detail
 
-inline std::string validate(const ParallelBondParams &p)
+inline ParamError ParallelBondParams::validate() const
 {
-  using detail::bad;
   const double deg = 180.0 / detail::pi;
-  if (!detail::positive(p.Eb)) return bad("Eb", p.Eb, " Pa", "> 0");
-  if (!detail::positive(p.kappa_b)) return bad("kappa_b", p.kappa_b, "", "> 0");
-  if (!detail::positive(p.lambda)) return bad("lambda", p.lambda, "", "> 0");
-  if (!(p.beta >= 0.0 && p.beta <= 1.0)) return bad("beta", p.beta, "", "in [0, 1]");
-  if (!detail::positive(p.sigma_t)) return bad("sigma_t", p.sigma_t, " Pa", "> 0");
-  if (!detail::positive(p.C)) return bad("C", p.C, " Pa", "> 0");
-  if (!detail::angle_ok(p.phi)) return bad("phi", p.phi * deg, " deg", "in [0, 90) deg");
-  if (!(std::isfinite(p.a) && p.a >= 1.0)) return bad("a", p.a, "", ">= 1");
-  if (!detail::angle_ok(p.phi_r)) return bad("phi_r", p.phi_r * deg, " deg", "in [0, 90) deg");
-  return "";
+  if (!detail::positive(Eb)) return param_error("Eb", Eb, " Pa", "must be > 0");
+  if (!detail::positive(kappa_b)) return param_error("kappa_b", kappa_b, "", "must be > 0");
+  if (!detail::positive(lambda)) return param_error("lambda", lambda, "", "must be > 0");
+  if (!(beta >= 0.0 && beta <= 1.0)) return param_error("beta", beta, "", "must be in [0, 1]");
+  if (!detail::positive(sigma_t)) return param_error("sigma_t", sigma_t, " Pa", "must be > 0");
+  if (!detail::positive(C)) return param_error("C", C, " Pa", "must be > 0");
+  if (!detail::angle_ok(phi)) return param_error("phi", phi * deg, " deg", "must be in [0, 90) deg");
+  if (!(std::isfinite(a) && a >= 1.0)) return param_error("a", a, "", "must be >= 1");
+  if (!detail::angle_ok(phi_r)) return param_error("phi_r", phi_r * deg, " deg", "must be in [0, 90) deg");
+  return ParamError();
 }
 
 inline ParallelBondSection make_section(const ParallelBondParams &p, double Ri, double Rj,
@@ -157,6 +181,13 @@ inline ParallelBondSection make_section(const ParallelBondParams &p, double Ri, 
   return g;
 }
 
+// a new bond: unloaded, intact
+inline void init_state(const ParallelBondParams &, const ParallelBondSection &, ParallelBondState &s)
+{
+  detail::clear(s);
+  s.status = PB_INTACT;
+}
+
 inline double stored_energy(const ParallelBondSection &g, const ParallelBondState &s, bool moments)
 {
   double u = s.fn * s.fn / (2.0 * g.kn * g.A) + dot(s.fs, s.fs) / (2.0 * g.ks * g.A);
@@ -173,37 +204,38 @@ inline double shear_strength(const ParallelBondParams &p, double sigma_n)
   return std::max(0.0, p.C + sigma_n * tp);
 }
 
-inline ParallelBondOutcome update(const ParallelBondParams &p, const ParallelBondSection &g,
-                                  ParallelBondState &s, const ParallelBondIncrement &inc,
-                                  bool moments)
+namespace detail {
+// the step's elastic update, strength check and state change (outcome without forces)
+inline void parallel_step(const ParallelBondParams &p, const ParallelBondSection &g,
+                          ParallelBondState &s, const ParallelBondIncrement &inc, bool moments,
+                          ParallelBondOutcome &out)
 {
-  ParallelBondOutcome out{FAIL_NONE, 0, 0.0, 0.0, 0.0, 0.0};
   const int status = static_cast<int>(s.status);
   const double tan_r = std::tan(p.phi_r);
 
   if (status == PB_BROKEN) {    // should not be called; keep it inert
-    detail::clear(s);
-    out.removed = 1;
-    return out;
+    clear(s);
+    out.removed = true;
+    return;
   }
 
   if (status == PB_RESIDUAL) {
     if (inc.un > 0.0) {    // opened: nothing carried in tension
-      out.energy = stored_energy(g, s, moments);
-      detail::clear(s);
+      out.energy_released = stored_energy(g, s, moments);
+      clear(s);
       s.status = PB_BROKEN;
-      out.removed = 1;
-      return out;
+      out.removed = true;
+      return;
     }
     s.fn = g.kn * g.A * inc.un;
     axpy(-g.ks * g.A, inc.dus, s.fs);
-    detail::cap(s.fs, tan_r * (-s.fn));
+    cap(s.fs, tan_r * (-s.fn));
     zero(s.mb);
     s.mt = 0.0;
     out.sigma_max = s.fn / g.A;
     out.tau_max = norm(s.fs) / g.A;
     out.tau_c = tan_r * (-s.fn / g.A);
-    return out;
+    return;
   }
 
   // ---- intact: elastic update
@@ -222,26 +254,42 @@ inline ParallelBondOutcome update(const ParallelBondParams &p, const ParallelBon
   out.tau_c = shear_strength(p, -sigma_axial);
 
   if (out.sigma_max >= p.sigma_t) {
-    out.failed = FAIL_TENSION;
-    out.removed = 1;
-    out.energy = stored_energy(g, s, moments);
-    detail::clear(s);
+    out.broke = true;
+    out.mode = FAIL_TENSION;
+    out.mode_mix = 0.0;
+    out.removed = true;
+    out.energy_released = stored_energy(g, s, moments);
+    clear(s);
     s.status = PB_BROKEN;
   } else if (out.tau_max >= out.tau_c) {
-    out.failed = FAIL_SHEAR;
+    out.broke = true;
+    out.mode = FAIL_SHEAR;
+    out.mode_mix = 90.0;
     const double before = stored_energy(g, s, moments);
     if (inc.un > 0.0) {    // open residual carries nothing: gone now
-      out.removed = 1;
-      detail::clear(s);
+      out.removed = true;
+      clear(s);
       s.status = PB_BROKEN;
     } else {
       zero(s.mb);
       s.mt = 0.0;
-      detail::cap(s.fs, tan_r * (-s.fn));
+      cap(s.fs, tan_r * (-s.fn));
       s.status = PB_RESIDUAL;
     }
-    out.energy = before - stored_energy(g, s, moments);
+    out.energy_released = before - stored_energy(g, s, moments);
   }
+}
+}    // namespace detail
+
+inline ParallelBondOutcome update(const ParallelBondParams &p, const ParallelBondSection &g,
+                                  ParallelBondState &s, const ParallelBondIncrement &inc,
+                                  bool moments)
+{
+  ParallelBondOutcome out{};
+  out.mode = FAIL_NONE;
+  detail::parallel_step(p, g, s, inc, moments, out);
+  out.fn = s.fn;    // the state is cleared once removed: 0
+  copy(s.fs, out.fs);
   return out;
 }
 

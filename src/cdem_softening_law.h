@@ -4,14 +4,45 @@
    itself; see the file LICENSE.
 
    concrete-dem: exponential-softening contact bond (doc/theory/softening_bond.md), kernel.
-   Header-only, no LAMMPS types.  The adapter computes the geometry (opening,
-   tangential displacement increment, frame rotation of the stored vectors)
-   and calls update() once per bond and step.
+   Header-only, no LAMMPS types.
+
+   Kernel interface (the same shape as cdem_parallel_law.h; doc/theory/README.md):
+     SofteningBondParams   per bond type, as given to bond_coeff: form
+                           SOFT_STIFFNESS (kn ks Sn Ss per contact, 2D per unit
+                           thickness) or SOFT_MODULUS (E kappa sigma_n sigma_s,
+                           deformability method), then ufn ufs mu;
+                           p.validate() -> ParamError (cdem_vec.h): ok(), or
+                           param, value, rule; message() "<param> = <value><unit> <rule>".
+                           The elastic limit u_e = S/k of the modulus form depends
+                           on the radii: validate_section(p, g) checks it per bond.
+     SofteningBondSection  per bond: make_section(p, Ri, Rj, thickness, dim)
+                           (kn, ks in N/m, Sn, Ss in N, per contact)
+     SofteningBondState    per-bond history, 13 doubles; init_state(p, g, s)
+     SofteningBondIncrement kinematic input of one step (un, dus)
+     update(p, g, s, inc, dtol) -> SofteningBondOutcome, once per bond and step:
+       broke             the bond broke THIS step (rule 5)
+       mode              FailMode: FAIL_DAMAGE when broke, else FAIL_NONE
+       removed           the adapter deletes the bond now (= broke)
+       started_softening damage first became > 0 this step (rule 6)
+       energy_released   J, energy dissipated by the bond so far, work - stored
+                         (rule 7; on the breaking step all the work done on it)
+       mode_mix          degrees, 0 = mode I, 90 = mode II (rule 8)
+       fn, fs            forces on j at the end of the step (rule 4; 0 once broken)
+     Style option: dtol (validate_dtol).  The adapter computes the opening and
+     the shear increment, moves the stored vectors us, ff into the new bond
+     frame (BondBPMEvolving::carry, cdem::frame_rotation) before calling update().
+
+   Section (make_section), r = min(Ri, Rj), L = Ri + Rj:
+     SOFT_STIFFNESS: kn, ks, Sn, Ss as given, times t in 2D (per unit thickness)
+     SOFT_MODULUS:   A_c = contact_area(r, t, dim) (2 r t or pi r^2),
+                     kn = E A_c / L, ks = kn / kappa, Sn = sigma_n A_c, Ss = sigma_s A_c
+   Below, k_n, k_s, S_n, S_s are the section's; u_f^n, u_f^s, mu the params'.
 
    Law (k = n normal, s shear; <x> = max(x,0); all per contact, 2D per t):
 
-   (1) Elastic limits  u_e^n = S_n/k_n,  u_e^s = S_s/k_s.  validate() requires
-       k, S, u_f > 0 and finite, mu >= 0, u_f^n > u_e^n and u_f^s > u_e^s.
+   (1) Elastic limits  u_e^n = S_n/k_n,  u_e^s = S_s/k_s.  validate() and
+       validate_section() require k, S, u_f > 0 and finite, mu >= 0,
+       u_f^n > u_e^n and u_f^s > u_e^s.
 
    (2) Pure-mode damage  D^k(u) = 0 for u <= u_e, else
          D^k(u) = 1 - (u_e/u) exp(-(u - u_e)/(u_f - u_e)),
@@ -79,12 +110,12 @@
 
    (5) Broken when 1-D < dtol AND not in compression (u_n >= 0, i.e. no
        compressive normal force and hence no friction; u_n = 0 is pure mode
-       II): status = BROKEN, broke = 1, forces 0 (the adapter deletes the
-       bond; contact alone acts afterwards).  Under compression (u_n < 0) a
+       II): status = BROKEN, broke = removed = true, mode = FAIL_DAMAGE,
+       forces 0 (the adapter deletes the bond; contact alone acts afterwards).  Under compression (u_n < 0) a
        bond is never declared broken (it keeps sliding at mu |F_n|); it breaks
        on the first step it is no longer compressed while 1-D < dtol.
 
-   (6) started_softening = 1 on the step D first exceeds 0 (INTACT ->
+   (6) started_softening = true on the step D first exceeds 0 (INTACT ->
        SOFTENING).  A very brittle bond may start and break in the same step.
 
    (7) Work (trapezoidal), with F_old recomputed from the state at step start:
@@ -96,7 +127,7 @@
        stored = 0.5 k_n' u_n^2 + 0.5 (1-D) k_s |us|^2 + 0.5 D |ff|^2 / k_s
        (= 0.5 k_n' u_n^2 + 0.5 (1-D) k_s |us|^2 + 0.5 D k_s |w|^2),
        k_n' = (1-D) k_n in tension, k_n in compression (0 once broken);
-       dissipated = work - stored.  In continuous time the dissipation rate is
+       energy_released = work - stored.  In continuous time the dissipation rate is
          D k_s |w| |dp/dt| (friction) + 0.5 dD/dt k_s (|us|^2 - |w|^2) (damage),
        both >= 0 (damage grows only while |p| grows, i.e. p.w > 0).
    (8) mode_mix = atan2(|p|/u_s*, <u_n>/u_n*) in degrees (0 = I, 90 = II;
@@ -105,6 +136,7 @@
 #ifndef CDEM_SOFTENING_LAW_H
 #define CDEM_SOFTENING_LAW_H
 
+#include "cdem_contact_law.h"
 #include "cdem_vec.h"
 
 #include <algorithm>
@@ -115,11 +147,22 @@
 
 namespace cdem {
 
-struct SofteningBondParams {    // per contact, already scaled (2D: per thickness t applied by adapter)
-  double kn, ks;                // N/m normal / shear stiffness
-  double Sn, Ss;                // N normal / shear strength
+enum SofteningForm { SOFT_STIFFNESS = 0, SOFT_MODULUS = 1 };
+
+struct SofteningBondParams {    // per bond type, as given to bond_coeff
+  int form;                     // SofteningForm: what the next four values are
+  double kn_or_E;               // STIFFNESS: kn (N/m per contact; 2D per unit thickness)   MODULUS: E (Pa)
+  double ks_or_kappa;           // STIFFNESS: ks (N/m, ditto)                                MODULUS: kappa = kn/ks
+  double Sn_or_sn;              // STIFFNESS: Sn (N, ditto)                                  MODULUS: sigma_n (Pa)
+  double Ss_or_ss;              // STIFFNESS: Ss (N, ditto)                                  MODULUS: sigma_s (Pa)
   double ufn, ufs;              // m softening parameters (u_f), must be > u_e = S/k
   double mu;                    // friction coefficient (compression-shear)
+  ParamError validate() const;  // STIFFNESS: everything; MODULUS: signs (u_e: validate_section)
+};
+
+struct SofteningBondSection {   // per contact (make_section)
+  double kn, ks;                // N/m normal / shear stiffness
+  double Sn, Ss;                // N normal / shear strength
 };
 
 enum SofteningStatus { SOFT_INTACT = 0, SOFT_SOFTENING = 1, SOFT_BROKEN = 2 };
@@ -148,13 +191,16 @@ struct SofteningBondIncrement {
   double dus[3];                // shear displacement increment of j rel. i this step
 };
 
-struct SofteningOutcome {
-  double fn;                    // normal force, tension + (on j: -fn n, on i: +fn n)
-  double fs[3];                 // shear force on j (on i: -fs)
-  int started_softening;        // 1 on the step damage first became > 0
-  int broke;                    // 1 on the step the bond counts as broken
-  double mode_mix;              // degrees, atan2(|us|/u_s*, <un>/u_n*)
-  double dissipated;            // work - stored elastic energy (J)
+// Same field names as ParallelBondOutcome; see "Kernel interface" above.
+struct SofteningBondOutcome {
+  bool broke;                   // the bond counts as broken this step
+  int mode;                     // FailMode: FAIL_DAMAGE when broke, else FAIL_NONE
+  bool removed;                 // delete the bond now (= broke)
+  bool started_softening;       // damage first became > 0 this step
+  double energy_released;       // J, dissipated so far: work - stored elastic energy
+  double mode_mix;              // degrees, atan2(|p|/u_s*, <un>/u_n*)
+  double fn;                    // N, normal force, tension + (on j: -fn n, on i: +fn n)
+  double fs[3];                 // N, shear force on j (on i: -fs)
 };
 
 /* ---------------- pure-mode law in terms of L = -ln(1-D) ---------------- */
@@ -192,48 +238,77 @@ inline double pure_mode_dustar_dL(double ue, double uf, double us) { return 1.0 
 
 /* ---------------- parameters and state ---------------- */
 
-inline std::string validate(const SofteningBondParams &p)
+namespace detail {
+inline std::string fmt_g(const char *f, double v)
 {
-  char buf[200];
-  const struct { const char *name; double v; } pos[] = {
-      {"kn", p.kn}, {"ks", p.ks}, {"Sn", p.Sn}, {"Ss", p.Ss}, {"ufn", p.ufn}, {"ufs", p.ufs}};
-  for (const auto &q : pos)
-    if (!(q.v > 0.0) || !std::isfinite(q.v)) {
-      std::snprintf(buf, sizeof buf, "%s = %g must be positive and finite", q.name, q.v);
-      return buf;
-    }
-  if (!(p.mu >= 0.0) || !std::isfinite(p.mu)) {
-    std::snprintf(buf, sizeof buf, "mu = %g must be >= 0 and finite", p.mu);
-    return buf;
-  }
-  if (!(p.ufn > p.Sn / p.kn)) {
-    std::snprintf(buf, sizeof buf, "ufn = %g must exceed u_e^n = Sn/kn = %g", p.ufn, p.Sn / p.kn);
-    return buf;
-  }
-  if (!(p.ufs > p.Ss / p.ks)) {
-    std::snprintf(buf, sizeof buf, "ufs = %g must exceed u_e^s = Ss/ks = %g", p.ufs, p.Ss / p.ks);
-    return buf;
-  }
-  return "";
-}
-// breaking tolerance: kMinFreeFraction < dtol < 1
-inline std::string validate_dtol(double dtol)
-{
-  if (dtol > kMinFreeFraction && dtol < 1.0) return "";
   char buf[120];
-  std::snprintf(buf, sizeof buf, "dtol = %g must lie in (%g, 1)", dtol, kMinFreeFraction);
+  std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
+// the checks of rule (1) on per-contact values (named as given: kn ... in the
+// stiffness form of bond_coeff, of a section otherwise)
+inline ParamError check_contact(double kn, double ks, double Sn, double Ss, double ufn, double ufs, double mu)
+{
+  const struct { const char *name; double v; } pos[] = {
+      {"kn", kn}, {"ks", ks}, {"Sn", Sn}, {"Ss", Ss}, {"ufn", ufn}, {"ufs", ufs}};
+  for (const auto &q : pos)
+    if (!(q.v > 0.0) || !std::isfinite(q.v)) return param_error(q.name, q.v, "", "must be positive and finite");
+  if (!(mu >= 0.0) || !std::isfinite(mu)) return param_error("mu", mu, "", "must be >= 0 and finite");
+  if (!(ufn > Sn / kn)) return param_error("ufn", ufn, "", fmt_g("must exceed u_e^n = Sn/kn = %g", Sn / kn));
+  if (!(ufs > Ss / ks)) return param_error("ufs", ufs, "", fmt_g("must exceed u_e^s = Ss/ks = %g", Ss / ks));
+  return ParamError();
+}
+}    // namespace detail
 
-inline void init_state(const SofteningBondParams &p, SofteningBondState &s)
+inline ParamError SofteningBondParams::validate() const
+{
+  // per unit thickness: the elastic limits do not depend on t, all checked now
+  if (form == SOFT_STIFFNESS)
+    return detail::check_contact(kn_or_E, ks_or_kappa, Sn_or_sn, Ss_or_ss, ufn, ufs, mu);
+  const struct { const char *name; double v; } all[] = {
+      {"E", kn_or_E}, {"kappa", ks_or_kappa}, {"sigma_n", Sn_or_sn}, {"sigma_s", Ss_or_ss},
+      {"ufn", ufn},   {"ufs", ufs},           {"mu", mu}};
+  for (int k = 0; k < 7; k++)
+    if (!(k == 6 ? all[k].v >= 0.0 : all[k].v > 0.0) || !std::isfinite(all[k].v))
+      return param_error(all[k].name, all[k].v, "", k == 6 ? "must be >= 0" : "must be > 0");
+  // u_e = sigma L / E depends on the particle radii: validate_section, per bond
+  return ParamError();
+}
+
+inline SofteningBondSection make_section(const SofteningBondParams &p, double Ri, double Rj,
+                                         double thickness, int dim)
+{
+  if (p.form == SOFT_STIFFNESS) {
+    const double t = dim == 2 ? thickness : 1.0;
+    return {p.kn_or_E * t, p.ks_or_kappa * t, p.Sn_or_sn * t, p.Ss_or_ss * t};
+  }
+  const double Ac = contact_area(std::min(Ri, Rj), thickness, dim);
+  const double kn = p.kn_or_E * Ac / (Ri + Rj);
+  return {kn, kn / p.ks_or_kappa, p.Sn_or_sn * Ac, p.Ss_or_ss * Ac};
+}
+
+// rule (1) on the values of one bond (what p.validate() cannot check in the modulus form)
+inline ParamError validate_section(const SofteningBondParams &p, const SofteningBondSection &g)
+{
+  return detail::check_contact(g.kn, g.ks, g.Sn, g.Ss, p.ufn, p.ufs, p.mu);
+}
+
+// breaking tolerance: kMinFreeFraction < dtol < 1
+inline ParamError validate_dtol(double dtol)
+{
+  if (dtol > kMinFreeFraction && dtol < 1.0) return ParamError();
+  return param_error("dtol", dtol, "", detail::fmt_g("must lie in (%g, 1)", kMinFreeFraction));
+}
+
+inline void init_state(const SofteningBondParams &, const SofteningBondSection &g, SofteningBondState &s)
 {
   s.un_prev = 0.0;
   zero(s.us);
   zero(s.ff);
   s.D = 0.0;
   s.omD = 1.0;
-  s.ustar_n = p.Sn / p.kn;
-  s.ustar_s = p.Ss / p.ks;
+  s.ustar_n = g.Sn / g.kn;
+  s.ustar_s = g.Ss / g.ks;
   s.work = 0.0;
   s.status = SOFT_INTACT;
 }
@@ -247,10 +322,10 @@ inline double softening_loading(const SofteningBondState &s, double un, double u
 
 /* Solve f(L) = 0 for L >= L_old (a = <un> , b = |us|, f(L_old) > 0). Returns L;
    sets un_s, us_s to u_n*(L), u_s*(L). */
-inline double softening_solve_L(const SofteningBondParams &p, double a, double b, double L_old,
-                                double &un_s, double &us_s)
+inline double softening_solve_L(const SofteningBondParams &p, const SofteningBondSection &g, double a,
+                                double b, double L_old, double &un_s, double &us_s)
 {
-  const double uen = p.Sn / p.kn, ues = p.Ss / p.ks;
+  const double uen = g.Sn / g.kn, ues = g.Ss / g.ks;
   const double Lmax = -std::log(kMinFreeFraction);
   double L;
   bool have = false;    // un_s, us_s already evaluated at L
@@ -286,61 +361,62 @@ inline double softening_solve_L(const SofteningBondParams &p, double a, double b
   return L;
 }
 
-inline double stored_energy(const SofteningBondParams &p, const SofteningBondState &s, double un)
+inline double stored_energy(const SofteningBondSection &g, const SofteningBondState &s, double un)
 {
   if (s.status == SOFT_BROKEN) return 0.0;
-  const double knp = un > 0.0 ? s.omD * p.kn : p.kn;
-  return 0.5 * knp * un * un + 0.5 * s.omD * p.ks * dot(s.us, s.us) + 0.5 * s.D * dot(s.ff, s.ff) / p.ks;
+  const double knp = un > 0.0 ? s.omD * g.kn : g.kn;
+  return 0.5 * knp * un * un + 0.5 * s.omD * g.ks * dot(s.us, s.us) + 0.5 * s.D * dot(s.ff, s.ff) / g.ks;
 }
 
 // forces of rule (4) from a stored state (0 once broken); used by update() and the adapter's single()
-inline double softening_normal_force(const SofteningBondParams &p, const SofteningBondState &s, double un)
+inline double softening_normal_force(const SofteningBondSection &g, const SofteningBondState &s, double un)
 {
   if (s.status == SOFT_BROKEN) return 0.0;
-  return un > 0.0 ? s.omD * p.kn * un : p.kn * un;
+  return un > 0.0 ? s.omD * g.kn * un : g.kn * un;
 }
 // fs = -(1-D) ks us + D ff  (on j)
-inline void softening_shear_force(const SofteningBondParams &p, const SofteningBondState &s, double *fs)
+inline void softening_shear_force(const SofteningBondSection &g, const SofteningBondState &s, double *fs)
 {
   zero(fs);
   if (s.status == SOFT_BROKEN) return;
   axpy(s.D, s.ff, fs);
-  axpy(-s.omD * p.ks, s.us, fs);
+  axpy(-s.omD * g.ks, s.us, fs);
 }
 
-inline SofteningOutcome update(const SofteningBondParams &p, SofteningBondState &s,
-                               const SofteningBondIncrement &inc, double dtol)
+inline SofteningBondOutcome update(const SofteningBondParams &p, const SofteningBondSection &g,
+                                   SofteningBondState &s, const SofteningBondIncrement &inc, double dtol)
 {
-  SofteningOutcome out{};
+  SofteningBondOutcome out{};
+  out.mode = FAIL_NONE;
   if (s.status == SOFT_BROKEN) {    // should have been deleted: inert
-    out.dissipated = s.work;
+    out.energy_released = s.work;
     return out;
   }
   // forces at the start of the step (us, ff already rotated by the adapter)
-  const double fn_old = softening_normal_force(p, s, s.un_prev);
+  const double fn_old = softening_normal_force(g, s, s.un_prev);
   double fs_old[3];
-  softening_shear_force(p, s, fs_old);
+  softening_shear_force(g, s, fs_old);
 
   const double un = inc.un;
   axpy(1.0, inc.dus, s.us);
 
   // frictional element: elastic trial, radial return onto mu <-fn> (fn = kn un in compression)
-  const double cap = p.mu * std::max(-p.kn * un, 0.0);
-  axpy(-p.ks, inc.dus, s.ff);
+  const double cap = p.mu * std::max(-g.kn * un, 0.0);
+  axpy(-g.ks, inc.dus, s.ff);
   const double ffa = norm(s.ff);
   if (cap == 0.0) zero(s.ff);
   else if (ffa > cap) scale(cap / ffa, s.ff);
   // slip p = us + ff/ks drives the damage (p = us when not compressed)
   double slip[3];
   copy(s.us, slip);
-  if (cap > 0.0) axpy(1.0 / p.ks, s.ff, slip);
+  if (cap > 0.0) axpy(1.0 / g.ks, s.ff, slip);
   const double pa = norm(slip);
 
   // damage: elastic fast path unless the loading function is violated
   if (s.omD > kMinFreeFraction && softening_loading(s, un, pa) > 0.0) {
     const double L_old = -std::log(s.omD);
     double un_s, us_s;
-    const double L = softening_solve_L(p, std::max(un, 0.0), pa, L_old, un_s, us_s);
+    const double L = softening_solve_L(p, g, std::max(un, 0.0), pa, L_old, un_s, us_s);
     if (L > L_old) {
       s.omD = std::max(std::exp(-L), kMinFreeFraction);
       s.D = -std::expm1(-L);
@@ -348,14 +424,14 @@ inline SofteningOutcome update(const SofteningBondParams &p, SofteningBondState 
       s.ustar_s = us_s;
       if (s.status == SOFT_INTACT) {
         s.status = SOFT_SOFTENING;
-        out.started_softening = 1;
+        out.started_softening = true;
       }
     }
   }
 
   // forces
-  out.fn = softening_normal_force(p, s, un);
-  softening_shear_force(p, s, out.fs);
+  out.fn = softening_normal_force(g, s, un);
+  softening_shear_force(g, s, out.fs);
 
   const double qn = std::max(un, 0.0) / s.ustar_n, qs = pa / s.ustar_s;
   out.mode_mix = std::atan2(qs, qn) * (45.0 / std::atan(1.0));
@@ -368,12 +444,14 @@ inline SofteningOutcome update(const SofteningBondParams &p, SofteningBondState 
 
   if (s.omD < dtol && un >= 0.0) {
     s.status = SOFT_BROKEN;
-    out.broke = 1;
+    out.broke = true;
+    out.removed = true;
+    out.mode = FAIL_DAMAGE;
     out.fn = 0.0;
     zero(out.fs);
     zero(s.ff);
   }
-  out.dissipated = s.work - stored_energy(p, s, un);
+  out.energy_released = s.work - stored_energy(g, s, un);
   return out;
 }
 

@@ -3,15 +3,59 @@
    Distributed under the GNU General Public License version 2, as LAMMPS
    itself; see the file LICENSE.
 
-   concrete-dem: small 3-vector helpers shared by the force-law kernels.
+   concrete-dem: small 3-vector helpers, the bond-frame rotation and the two
+   types shared by the kernel interface of both bond laws (ParamError,
+   FailMode; see "Kernel interface" in cdem_parallel_law.h and
+   cdem_softening_law.h, and doc/theory/README.md).
    No LAMMPS types: the kernels and their unit tests include only this.
 ------------------------------------------------------------------------- */
 #ifndef CDEM_VEC_H
 #define CDEM_VEC_H
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace cdem {
+
+/* Verdict of a kernel's Params::validate() (and of the checks of a style
+   option such as dtol): ok() when valid, else the parameter, its value as the
+   user gave it (angles in degrees) and the rule it breaks.  message() is
+     "<param> = <value><unit> <rule>"      (value printed as %g),
+   e.g. "Eb = -1 Pa must be > 0", "ufn = 4e-07 must exceed u_e^n = Sn/kn = 5e-07";
+   "" when valid.  The adapter prefixes the style and where:
+     "Bond style bpm/parallel, bond type 2: " + message(). */
+struct ParamError {
+  std::string param;    // "" = valid
+  double value = 0.0;
+  std::string unit;     // printed right after the value: " Pa", " deg" or ""
+  std::string rule;     // "must be > 0", "must exceed u_e^n = Sn/kn = 5e-07", ...
+  bool ok() const { return param.empty(); }
+  std::string message() const
+  {
+    if (ok()) return "";
+    char v[64];
+    std::snprintf(v, sizeof v, "%g", value);
+    return param + " = " + v + unit + " " + rule;
+  }
+};
+inline ParamError param_error(const char *param, double value, const char *unit, const std::string &rule)
+{
+  ParamError e;
+  e.param = param;
+  e.value = value;
+  e.unit = unit;
+  e.rule = rule;
+  return e;
+}
+
+// How a bond failed on the step an Outcome reports (Outcome::mode)
+enum FailMode {
+  FAIL_NONE = 0,       // no failure this step
+  FAIL_TENSION = 1,    // parallel bond: sigma_max >= sigma_t
+  FAIL_SHEAR = 2,      // parallel bond: tau_max >= tau_c
+  FAIL_DAMAGE = 3      // softening bond: 1 - D < dtol and not compressed
+};
 
 inline double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline double norm(const double *a) { return std::sqrt(dot(a, a)); }
@@ -42,7 +86,11 @@ inline void rotate(const double *w, double *v)
   for (int d = 0; d < 3; d++) v[d] = c * v[d] + s * wxv[d] + k * wv * w[d];
 }
 
-/* Objective update of a vector carried in a bond frame.
+/* Objective update of a vector carried in a bond frame (reference form).
+   The adapters (BondBPMEvolving::kinematics / carry) use the equivalent
+   matrix form frame_rotation() below; this Rodrigues form is kept as the
+   independent reference the unit tests check frame_rotation() against
+   (tests/unit/test_contact_law.cpp).
    The frame's normal turns from n_old to n_new (unit vectors) and the frame
    spins by the angle `twist` about n_new (e.g. the normal component of the
    mean angular velocity of the two particles times dt).  v is rotated by

@@ -44,7 +44,7 @@ Ramp ramp(const ParallelBondParams &p, const ParallelBondSection &g, ParallelBon
   for (int k = 1; k <= kmax; k++) {
     r.before = s;
     r.out = update(p, g, s, inc(k), moments);
-    if (r.out.failed) { r.k = k; return r; }
+    if (r.out.broke) { r.k = k; return r; }
   }
   return r;
 }
@@ -65,9 +65,9 @@ double failure_x(const std::function<int(double)> &fails, double hi)
 
 TEST(ParallelLaw, ValidateNamesEachBadValue)
 {
-  EXPECT_EQ(validate(modified_mortar()), "");
-  EXPECT_EQ(validate(classic_mortar()), "");
-  EXPECT_EQ(validate(c10_itz_capped()), "");
+  EXPECT_EQ(modified_mortar().validate().message(), "");
+  EXPECT_EQ(classic_mortar().validate().message(), "");
+  EXPECT_EQ(c10_itz_capped().validate().message(), "");
   struct Case { std::function<void(ParallelBondParams &)> set; std::string expect; };
   const Case cases[] = {
       {[](ParallelBondParams &p) { p.Eb = 0.0; }, "Eb = 0 Pa"},
@@ -88,12 +88,12 @@ TEST(ParallelLaw, ValidateNamesEachBadValue)
   for (const auto &c : cases) {
     ParallelBondParams p = modified_mortar();
     c.set(p);
-    const std::string msg = validate(p);
+    const std::string msg = p.validate().message();
     EXPECT_NE(msg.find(c.expect), std::string::npos) << "got '" << msg << "', want '" << c.expect << "'";
   }
   ParallelBondParams p = modified_mortar();
   p.phi = 89.9 * DEG; p.beta = 0.0; p.a = 1.0;    // edges that are allowed
-  EXPECT_EQ(validate(p), "");
+  EXPECT_EQ(p.validate().message(), "");
 }
 
 TEST(ParallelLaw, SectionFormulas)
@@ -136,7 +136,7 @@ TEST(ParallelLaw, AxialStiffnessAndTensionFailureAtSigmaT)
   int kfirst = 1;
   while (g.kn * g.A * (kfirst * du) / g.A < p.sigma_t) kfirst++;
   EXPECT_EQ(r.k, kfirst);
-  EXPECT_EQ(r.out.failed, FAIL_TENSION);
+  EXPECT_EQ(r.out.mode, FAIL_TENSION);
   EXPECT_EQ(r.out.removed, 1);
   EXPECT_GE(r.out.sigma_max, p.sigma_t);
   EXPECT_LT(r.before.fn / g.A, p.sigma_t);
@@ -150,10 +150,10 @@ TEST(ParallelLaw, AxialStiffnessAndTensionFailureAtSigmaT)
   pe.sigma_t = std::ldexp(1.0, 20);
   const double ue = std::ldexp(1.0, -20);
   ParallelBondState se{};
-  EXPECT_EQ(update(pe, ge, se, opening(std::nextafter(ue, 0.0)), true).failed, FAIL_NONE);
+  EXPECT_EQ(update(pe, ge, se, opening(std::nextafter(ue, 0.0)), true).mode, FAIL_NONE);
   const ParallelBondOutcome oe = update(pe, ge, se, opening(ue), true);
   EXPECT_EQ(oe.sigma_max, pe.sigma_t);
-  EXPECT_EQ(oe.failed, FAIL_TENSION);
+  EXPECT_EQ(oe.mode, FAIL_TENSION);
   // nothing left after tension failure, even if called again
   expect_zero_state(se);
   EXPECT_EQ(se.status, PB_BROKEN);
@@ -203,7 +203,7 @@ TEST(ParallelLaw, ShearStiffnessAndFailureOnAllBranches)
     ParallelBondState s0{};
     const Ramp r = ramp(p, g, s0, [&](int) { ParallelBondIncrement d = opening(un); d.dus[0] = ds; return d; }, 4000);
     ASSERT_GT(r.k, 0) << "no shear failure at sigma_n " << sn[i];
-    EXPECT_EQ(r.out.failed, FAIL_SHEAR);
+    EXPECT_EQ(r.out.mode, FAIL_SHEAR);
     expect_rel(r.out.tau_c, tau_c[i], 1e-12);
     EXPECT_LT(std::fabs(r.before.fs[0]) / g.A, tau_c[i]);
     EXPECT_GE(r.out.tau_max, tau_c[i]);
@@ -223,12 +223,12 @@ TEST(ParallelLaw, ShearStiffnessAndFailureOnAllBranches)
   ParallelBondIncrement de{};
   de.dus[1] = std::nextafter(ue, 0.0);
   ParallelBondState se{};
-  EXPECT_EQ(update(pe, ge, se, de, true).failed, FAIL_NONE);
+  EXPECT_EQ(update(pe, ge, se, de, true).mode, FAIL_NONE);
   se = ParallelBondState{};
   de.dus[1] = ue;
   const ParallelBondOutcome oe = update(pe, ge, se, de, true);
   EXPECT_EQ(oe.tau_max, pe.C);
-  EXPECT_EQ(oe.failed, FAIL_SHEAR);
+  EXPECT_EQ(oe.mode, FAIL_SHEAR);
 }
 
 TEST(ParallelLaw, BendingStiffnessAndBetaFailure)
@@ -250,7 +250,7 @@ TEST(ParallelLaw, BendingStiffnessAndBetaFailure)
       ParallelBondState s0{};
       const Ramp r = ramp(p, g, s0, [&](int) { ParallelBondIncrement e = opening(un); e.dthb[2] = dth; return e; }, 4000);
       ASSERT_GT(r.k, 0);
-      EXPECT_EQ(r.out.failed, FAIL_TENSION);
+      EXPECT_EQ(r.out.mode, FAIL_TENSION);
       const double m_before = std::fabs(r.before.mb[2]), m_at = m_before + g.kn * g.I * dth;
       EXPECT_LT(m_before, m_fail);
       EXPECT_GE(m_at, m_fail * (1 - 1e-12));
@@ -277,7 +277,7 @@ TEST(ParallelLaw, TwistStiffness3DAndTwistFailure)
   const double dth = mt_fail / (g.ks * g.J) / 1500.7;
   ParallelBondState s0{};
   const Ramp r = ramp(p, g, s0, [&](int) { ParallelBondIncrement e{}; e.dtht = dth; return e; }, 3000);
-  EXPECT_EQ(r.out.failed, FAIL_SHEAR);
+  EXPECT_EQ(r.out.mode, FAIL_SHEAR);
   EXPECT_LT(std::fabs(r.before.mt), mt_fail);
   EXPECT_GE(std::fabs(r.before.mt) + g.ks * g.J * dth, mt_fail * (1 - 1e-12));
   // 2D: no twist at all
@@ -300,7 +300,7 @@ TEST(ParallelLaw, ResidualFrictionAfterShearFailure)
   d.dthb[2] = 0.0;
   d.dus[0] = ds;
   const Ramp r = ramp(p, g, s, [&](int) { return d; }, 3000);
-  ASSERT_EQ(r.out.failed, FAIL_SHEAR);
+  ASSERT_EQ(r.out.mode, FAIL_SHEAR);
   EXPECT_EQ(r.out.removed, 0);
   // re-run the failing step on the pre-failure state to get the residual state
   s = r.before;
@@ -321,7 +321,7 @@ TEST(ParallelLaw, ResidualFrictionAfterShearFailure)
   back.dus[0] = -ds;
   const ParallelBondOutcome o = update(p, g, s, back, true);
   expect_rel(-s.fs[0], tan_r * N - g.ks * g.A * ds);
-  EXPECT_EQ(o.failed, 0);
+  EXPECT_EQ(o.mode, 0);
   // more compression raises the friction limit; cap follows tan(phi_r) * N
   ParallelBondIncrement more = opening(2 * un);
   more.dus[0] = 1e3 * ds;
@@ -332,8 +332,8 @@ TEST(ParallelLaw, ResidualFrictionAfterShearFailure)
   expect_rel(e0, (2 * N) * (2 * N) / (2 * g.kn * g.A) + std::pow(tan_r * 2 * N, 2) / (2 * g.ks * g.A));
   const ParallelBondOutcome op = update(p, g, s, opening(1e-12), true);
   EXPECT_EQ(op.removed, 1);
-  EXPECT_EQ(op.failed, FAIL_NONE);
-  expect_rel(op.energy, e0);
+  EXPECT_EQ(op.mode, FAIL_NONE);
+  expect_rel(op.energy_released, e0);
   expect_zero_state(s);
 }
 
@@ -350,7 +350,7 @@ TEST(ParallelLaw, ClassicVsModifiedFailureLoads)
         ParallelBondState s{};
         ParallelBondIncrement d{};
         if (mode == 0) d.un = x; else if (mode == 1) d.dus[0] = x; else d.dthb[2] = x;
-        return update(p, g, s, d, true).failed;
+        return update(p, g, s, d, true).broke;
       };
     };
     load[i][0] = g.kn * g.A * failure_x(fails(0), 2 * p.sigma_t / g.kn);
@@ -394,14 +394,14 @@ TEST(ParallelLaw, EnergyReleasedEqualsStoredEnergy)
     d.dthb[0] = 1e-5; d.dtht = 2e-5; d.dus[2] = 1e-9;    // bending wins (~350 steps)
     ParallelBondOutcome o{};
     ParallelBondState loaded{};
-    for (int k = 0; k < 10000 && !o.failed; k++) { loaded = s; o = update(p, g, s, d, true); }
-    ASSERT_EQ(o.failed, FAIL_TENSION);
+    for (int k = 0; k < 10000 && !o.broke; k++) { loaded = s; o = update(p, g, s, d, true); }
+    ASSERT_EQ(o.mode, FAIL_TENSION);
     // the loaded state of the failing step, rebuilt by a kernel with unbreakable strengths
     ParallelBondParams strong = p;
     strong.sigma_t = strong.C = 1e30;
     update(strong, g, loaded, d, true);
-    expect_rel(o.energy, stored_energy(g, loaded, true));
-    expect_rel(o.energy, loaded.fn * loaded.fn / (2 * g.kn * g.A) + dot(loaded.fs, loaded.fs) / (2 * g.ks * g.A) +
+    expect_rel(o.energy_released, stored_energy(g, loaded, true));
+    expect_rel(o.energy_released, loaded.fn * loaded.fn / (2 * g.kn * g.A) + dot(loaded.fs, loaded.fs) / (2 * g.ks * g.A) +
                              dot(loaded.mb, loaded.mb) / (2 * g.kn * g.I) + loaded.mt * loaded.mt / (2 * g.ks * g.J));
   }
   // shear failure in compression: energy = stored before - stored after (residual keeps some)
@@ -411,14 +411,14 @@ TEST(ParallelLaw, EnergyReleasedEqualsStoredEnergy)
     d.dthb[1] = 1e-6; d.dus[0] = 1e-8;
     ParallelBondOutcome o{};
     ParallelBondState loaded{};
-    for (int k = 0; k < 10000 && !o.failed; k++) { loaded = s; o = update(p, g, s, d, true); }
-    ASSERT_EQ(o.failed, FAIL_SHEAR);
+    for (int k = 0; k < 10000 && !o.broke; k++) { loaded = s; o = update(p, g, s, d, true); }
+    ASSERT_EQ(o.mode, FAIL_SHEAR);
     ParallelBondParams strong = p;
     strong.sigma_t = strong.C = 1e30;
     update(strong, g, loaded, d, true);
     const double after = stored_energy(g, s, true);
     EXPECT_GT(after, 0.0);
-    expect_rel(o.energy, stored_energy(g, loaded, true) - after, 1e-11);
+    expect_rel(o.energy_released, stored_energy(g, loaded, true) - after, 1e-11);
   }
 }
 
@@ -431,7 +431,7 @@ TEST(ParallelLaw, NoMomentsSkipsBendingAndTwist)
   d.dthb[0] = 0.5; d.dthb[1] = -0.3; d.dtht = 1.0;    // huge rotations: would break any bond
   for (int k = 0; k < 100; k++) {
     const ParallelBondOutcome o = update(p, g, s, d, false);
-    ASSERT_EQ(o.failed, FAIL_NONE);
+    ASSERT_EQ(o.mode, FAIL_NONE);
     expect_rel(o.sigma_max, s.fn / g.A);
     EXPECT_EQ(o.tau_max, 0.0);
   }
@@ -440,5 +440,5 @@ TEST(ParallelLaw, NoMomentsSkipsBendingAndTwist)
   expect_rel(stored_energy(g, s, false), s.fn * s.fn / (2 * g.kn * g.A));
   // same increments with moments on break the bond at once
   ParallelBondState s2{};
-  EXPECT_EQ(update(p, g, s2, d, true).failed, FAIL_TENSION);
+  EXPECT_EQ(update(p, g, s2, d, true).mode, FAIL_TENSION);
 }

@@ -19,11 +19,13 @@ namespace {
 constexpr double kDtol = 1e-6;    // breaking tolerance used throughout
 
 // study's two-particle set (Table 5.1): kn 2e9, ks 1e9 N/m, Sn 1 kN, Ss 0.5 kN, uf 1 um, mu 0.5
-SofteningBondParams study() { return {2.0e9, 1.0e9, 1000.0, 500.0, 1.0e-6, 1.0e-6, 0.5}; }
+SofteningBondParams study() { return {SOFT_STIFFNESS, 2.0e9, 1.0e9, 1000.0, 500.0, 1.0e-6, 1.0e-6, 0.5}; }
+// its per-contact values: the stiffness form in 3D (kn ... as given, bitwise)
+SofteningBondSection section_of(const SofteningBondParams &p) { return make_section(p, 1.0, 1.0, 0.0, 3); }
 
-bool finite(const SofteningOutcome &o, const SofteningBondState &s)
+bool finite(const SofteningBondOutcome &o, const SofteningBondState &s)
 {
-  bool ok = std::isfinite(o.fn) && std::isfinite(o.mode_mix) && std::isfinite(o.dissipated);
+  bool ok = std::isfinite(o.fn) && std::isfinite(o.mode_mix) && std::isfinite(o.energy_released);
   for (int d = 0; d < 3; d++) ok = ok && std::isfinite(o.fs[d]) && std::isfinite(s.us[d]) && std::isfinite(s.ff[d]);
   return ok && std::isfinite(s.D) && std::isfinite(s.ustar_n) && std::isfinite(s.ustar_s) && std::isfinite(s.work);
 }
@@ -46,19 +48,20 @@ struct PureRun {
 // pure mode I (mode = 0) or II (mode = 1) driven in increments h until broken
 PureRun run_pure(const SofteningBondParams &p, int mode, double h, double dtol = kDtol, int max_steps = 10000000)
 {
+  const SofteningBondSection sec = section_of(p);
   PureRun r;
   r.dtol = dtol;
   SofteningBondState s;
-  init_state(p, s);
+  init_state(p, sec, s);
   const double dir[3] = {0.6, 0.0, 0.8};    // shear direction in the tangent plane
-  const double k = mode == 0 ? p.kn : p.ks, S = mode == 0 ? p.Sn : p.Ss, uf = mode == 0 ? p.ufn : p.ufs;
+  const double k = mode == 0 ? sec.kn : sec.ks, S = mode == 0 ? sec.Sn : sec.Ss, uf = mode == 0 ? p.ufn : p.ufs;
   double Dprev = 0.0;
   for (int i = 1; i <= max_steps; i++) {
     const double u = i * h, du = u - (i - 1) * h;
     SofteningBondIncrement inc{mode == 0 ? u : 0.0, {0.0, 0.0, 0.0}};
     if (mode == 1)
       for (int d = 0; d < 3; d++) inc.dus[d] = du * dir[d];
-    SofteningOutcome o = update(p, s, inc, dtol);
+    SofteningBondOutcome o = update(p, sec, s, inc, dtol);
     r.all_finite = r.all_finite && finite(o, s);
     r.monotone_D = r.monotone_D && s.D >= Dprev && s.D < 1.0;
     Dprev = s.D;
@@ -67,7 +70,7 @@ PureRun run_pure(const SofteningBondParams &p, int mode, double h, double dtol =
       r.n_broke++;
       r.u_break = u;
       r.work = s.work;
-      r.diss_at_break = o.dissipated;
+      r.diss_at_break = o.energy_released;
       r.dir_ok = r.dir_ok && o.fn == 0.0 && norm(o.fs) == 0.0;
       break;
     }
@@ -86,7 +89,7 @@ PureRun run_pure(const SofteningBondParams &p, int mode, double h, double dtol =
     const double Fa = curve(k, S, uf, u);
     r.max_rel_err = std::max(r.max_rel_err, std::fabs(F - Fa) / Fa);
     if (F > r.peak) { r.peak = F; r.u_peak = u; }
-    if (s.D == 0.0) r.max_prepeak_diss = std::max(r.max_prepeak_diss, std::fabs(o.dissipated) / s.work);
+    if (s.D == 0.0) r.max_prepeak_diss = std::max(r.max_prepeak_diss, std::fabs(o.energy_released) / s.work);
   }
   return r;
 }
@@ -100,7 +103,7 @@ TEST(SofteningLaw, StateLayoutAndInit)
   static_assert(SofteningBondState::size == 13, "13 doubles");
   EXPECT_EQ(sizeof(SofteningBondState), 13 * sizeof(double));
   SofteningBondState s;
-  init_state(study(), s);
+  init_state(study(), section_of(study()), s);
   const double *v = reinterpret_cast<const double *>(&s);
   EXPECT_EQ(v[7], 0.0);           // D at index 7
   EXPECT_EQ(v[8], 5e-7);          // ustar_n = u_e^n
@@ -115,11 +118,11 @@ TEST(SofteningLaw, StateLayoutAndInit)
 
 TEST(SofteningLaw, ValidateRejectsBadValuesNamingThem)
 {
-  EXPECT_EQ(validate(study()), "");
+  EXPECT_EQ(study().validate().message(), "");
   auto msg = [](void (*f)(SofteningBondParams &)) {
     SofteningBondParams p = study();
     f(p);
-    return validate(p);
+    return p.validate().message();
   };
   std::string m = msg([](SofteningBondParams &p) { p.ufn = 4e-7; });
   EXPECT_EQ(m, "ufn = 4e-07 must exceed u_e^n = Sn/kn = 5e-07");
@@ -127,13 +130,13 @@ TEST(SofteningLaw, ValidateRejectsBadValuesNamingThem)
   EXPECT_NE(m.find("ufn = 5e-07"), std::string::npos) << m;
   m = msg([](SofteningBondParams &p) { p.ufs = 2e-7; });
   EXPECT_NE(m.find("ufs = 2e-07 must exceed u_e^s = Ss/ks = 5e-07"), std::string::npos) << m;
-  m = msg([](SofteningBondParams &p) { p.kn = -2e9; });
+  m = msg([](SofteningBondParams &p) { p.kn_or_E = -2e9; });
   EXPECT_NE(m.find("kn = -2e+09"), std::string::npos) << m;
-  m = msg([](SofteningBondParams &p) { p.ks = 0.0; });
+  m = msg([](SofteningBondParams &p) { p.ks_or_kappa = 0.0; });
   EXPECT_NE(m.find("ks = 0"), std::string::npos) << m;
-  m = msg([](SofteningBondParams &p) { p.Sn = -1000; });
+  m = msg([](SofteningBondParams &p) { p.Sn_or_sn = -1000; });
   EXPECT_NE(m.find("Sn = -1000"), std::string::npos) << m;
-  m = msg([](SofteningBondParams &p) { p.Ss = -5; });
+  m = msg([](SofteningBondParams &p) { p.Ss_or_ss = -5; });
   EXPECT_NE(m.find("Ss = -5"), std::string::npos) << m;
   m = msg([](SofteningBondParams &p) { p.mu = -0.5; });
   EXPECT_NE(m.find("mu = -0.5"), std::string::npos) << m;
@@ -141,10 +144,10 @@ TEST(SofteningLaw, ValidateRejectsBadValuesNamingThem)
   EXPECT_NE(m.find("ufs = nan"), std::string::npos) << m;
   SofteningBondParams p = study();
   p.mu = 0.0;
-  EXPECT_EQ(validate(p), "");    // frictionless is allowed
-  EXPECT_EQ(validate_dtol(1e-6), "");
-  EXPECT_NE(validate_dtol(0.0).find("dtol = 0"), std::string::npos);
-  EXPECT_NE(validate_dtol(1.0), "");
+  EXPECT_EQ(p.validate().message(), "");    // frictionless is allowed
+  EXPECT_EQ(validate_dtol(1e-6).message(), "");
+  EXPECT_NE(validate_dtol(0.0).message().find("dtol = 0"), std::string::npos);
+  EXPECT_NE(validate_dtol(1.0).message(), "");
 }
 
 /* ---------------------------------------------------------------- inverse */
@@ -257,33 +260,34 @@ struct MixedRun {
 // proportional tension-shear path: un = lam cos(th) uen, us = lam sin(th) ues along (0, 1, 0)
 MixedRun run_mixed(const SofteningBondParams &p, double theta_deg, double dlam, int max_steps = 2000000)
 {
+  const SofteningBondSection sec = section_of(p);
   MixedRun r;
   SofteningBondState s;
-  init_state(p, s);
-  const double uen = p.Sn / p.kn, ues = p.Ss / p.ks, th = theta_deg * std::atan(1.0) / 45.0;
+  init_state(p, sec, s);
+  const double uen = sec.Sn / sec.kn, ues = sec.Ss / sec.ks, th = theta_deg * std::atan(1.0) / 45.0;
   const double cn = std::cos(th) * uen, cs = std::sin(th) * ues;
-  const bool similar = std::fabs(p.kn * p.ufn / p.Sn - p.ks * p.ufs / p.Ss) < 1e-12 * p.kn * p.ufn / p.Sn;
+  const bool similar = std::fabs(sec.kn * p.ufn / sec.Sn - sec.ks * p.ufs / sec.Ss) < 1e-12 * sec.kn * p.ufn / sec.Sn;
   double Dprev = 0.0;
   for (int i = 1; i <= max_steps; i++) {
     const double un = i * dlam * cn, us = i * dlam * cs, us_old = (i - 1) * dlam * cs;
-    SofteningOutcome o = update(p, s, {un, {0.0, us - us_old, 0.0}}, kDtol);
+    SofteningBondOutcome o = update(p, sec, s, {un, {0.0, us - us_old, 0.0}}, kDtol);
     r.all_finite = r.all_finite && finite(o, s);
     r.monotone_D = r.monotone_D && s.D >= Dprev && s.D < 1.0;
     Dprev = s.D;
     if (o.broke) { r.n_broke++; break; }
     const double Fn = o.fn, Fs = norm(o.fs);
     if (s.D == 0.0) {
-      r.max_elastic_ellipse = std::max(r.max_elastic_ellipse, (Fn / p.Sn) * (Fn / p.Sn) + (Fs / p.Ss) * (Fs / p.Ss));
+      r.max_elastic_ellipse = std::max(r.max_elastic_ellipse, (Fn / sec.Sn) * (Fn / sec.Sn) + (Fs / sec.Ss) * (Fs / sec.Ss));
       continue;
     }
     r.n_soft++;
     // softened strengths from the reported D alone (independent of the cached u*)
     const double omD = 1.0 - s.D;
     const double un_s = pure_mode_ustar(uen, p.ufn, s.D), us_s = pure_mode_ustar(ues, p.ufs, s.D);
-    const double Sn_sof = omD * p.kn * un_s, Ss_sof = omD * p.ks * us_s;
+    const double Sn_sof = omD * sec.kn * un_s, Ss_sof = omD * sec.ks * us_s;
     const double g = (Fn / Sn_sof) * (Fn / Sn_sof) + (Fs / Ss_sof) * (Fs / Ss_sof) - 1.0;
     r.max_surface_err = std::max(r.max_surface_err, std::fabs(g));
-    r.max_ratio_dev = std::max(r.max_ratio_dev, std::fabs((Sn_sof / Ss_sof) / (p.Sn / p.Ss) - 1.0));
+    r.max_ratio_dev = std::max(r.max_ratio_dev, std::fabs((Sn_sof / Ss_sof) / (sec.Sn / sec.Ss) - 1.0));
     const double mix = std::atan2(norm(s.us) / us_s, un / un_s) * 45.0 / std::atan(1.0);
     r.max_mix_err = std::max(r.max_mix_err, std::fabs(o.mode_mix - mix));
     if (similar) {    // equal rho: u_k*(D) = u_e^k phi(D), so f = 0 <=> phi = elliptic norm
@@ -325,6 +329,7 @@ TEST(SofteningLaw, TensionShearOnYieldSurfaceSimilar)
 TEST(SofteningLaw, TensionShearOnYieldSurfaceNotSimilar)
 {
   SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   p.ufs = 3e-6;
   for (double th : {10.0, 30.0, 45.0, 60.0, 80.0}) {
     MixedRun r = run_mixed(p, th, 2e-3);
@@ -340,8 +345,8 @@ TEST(SofteningLaw, TensionShearOnYieldSurfaceNotSimilar)
   }
   // the ratio at a given D is the closed form k_n u_n*(D) / (k_s u_s*(D)), e.g. D = 0.9:
   const double D = 0.9;
-  const double ratio = p.kn * pure_mode_ustar(5e-7, p.ufn, D) / (p.ks * pure_mode_ustar(5e-7, p.ufs, D));
-  EXPECT_LT(ratio, 0.8 * p.Sn / p.Ss);    // shear strength decays more slowly than normal
+  const double ratio = sec.kn * pure_mode_ustar(5e-7, p.ufn, D) / (sec.ks * pure_mode_ustar(5e-7, p.ufs, D));
+  EXPECT_LT(ratio, 0.8 * sec.Sn / sec.Ss);    // shear strength decays more slowly than normal
 }
 
 // The rule is the ellipse, not the box max(D^n, D^s): a state inside the box but outside
@@ -349,19 +354,20 @@ TEST(SofteningLaw, TensionShearOnYieldSurfaceNotSimilar)
 TEST(SofteningLaw, EllipseNotBox)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   const double ue = 5e-7;
   SofteningBondState s;
-  init_state(p, s);
-  update(p, s, {0.7 * ue, {0.7 * ue, 0.0, 0.0}}, kDtol);    // 0.49 + 0.49 = 0.98 < 1
+  init_state(p, sec, s);
+  update(p, sec, s, {0.7 * ue, {0.7 * ue, 0.0, 0.0}}, kDtol);    // 0.49 + 0.49 = 0.98 < 1
   EXPECT_EQ(s.D, 0.0);
   EXPECT_EQ(s.status, SOFT_INTACT);
-  SofteningOutcome o = update(p, s, {0.8 * ue, {0.1 * ue, 0.0, 0.0}}, kDtol);    // 0.64 + 0.64 > 1
+  SofteningBondOutcome o = update(p, sec, s, {0.8 * ue, {0.1 * ue, 0.0, 0.0}}, kDtol);    // 0.64 + 0.64 > 1
   EXPECT_GT(s.D, 0.0);
   EXPECT_EQ(o.started_softening, 1);
   EXPECT_EQ(s.status, SOFT_SOFTENING);
   // both components below their pure-mode elastic limits, yet damaged
-  EXPECT_LT(o.fn, p.Sn);
-  EXPECT_LT(norm(o.fs), p.Ss);
+  EXPECT_LT(o.fn, sec.Sn);
+  EXPECT_LT(norm(o.fs), sec.Ss);
   EXPECT_NEAR(o.mode_mix, 45.0, 1e-9);
 }
 
@@ -371,12 +377,13 @@ TEST(SofteningLaw, EllipseNotBox)
 TEST(SofteningLaw, CompressionLinearNoDamage)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   SofteningBondState s;
-  init_state(p, s);
+  init_state(p, sec, s);
   for (int i = 1; i <= 1000; i++) {
     const double un = -i * 1e-8;    // to -20 u_e
-    SofteningOutcome o = update(p, s, {un, {0, 0, 0}}, kDtol);
-    EXPECT_DOUBLE_EQ(o.fn, p.kn * un);
+    SofteningBondOutcome o = update(p, sec, s, {un, {0, 0, 0}}, kDtol);
+    EXPECT_DOUBLE_EQ(o.fn, sec.kn * un);
     EXPECT_EQ(s.D, 0.0);
     EXPECT_EQ(o.broke, 0);
   }
@@ -390,18 +397,19 @@ namespace {
 //   >= -1e-12 |work|, i.e. rounding);  never broken while compressed.
 struct CompTracker {
   const SofteningBondParams &p;
+  const SofteningBondSection sec;
   SofteningBondState s;
-  SofteningOutcome o{};
+  SofteningBondOutcome o{};
   double Dprev = 0.0, diss_prev = 0.0;
   double min_ddiss = 0.0;          // most negative dissipation increment / max(|work|)
   double max_ff_excess = 0.0;      // max (|ff| - cap) / cap
   double max_surf_excess = 0.0;    // max (|fs| - S'_s) / S'_s
   int nbroke = 0, nbroke_compressed = 0, nstarted = 0;
   bool ok = true;
-  explicit CompTracker(const SofteningBondParams &p_) : p(p_) { init_state(p, s); }
-  const SofteningOutcome &step(double un, double d0, double d1, double d2, double dtol = kDtol)
+  explicit CompTracker(const SofteningBondParams &p_) : p(p_), sec(section_of(p_)) { init_state(p, sec, s); }
+  const SofteningBondOutcome &step(double un, double d0, double d1, double d2, double dtol = kDtol)
   {
-    o = update(p, s, {un, {d0, d1, d2}}, dtol);
+    o = update(p, sec, s, {un, {d0, d1, d2}}, dtol);
     ok = ok && finite(o, s) && s.D >= Dprev && s.D < 1.0;
     Dprev = s.D;
     nbroke += o.broke;
@@ -412,10 +420,10 @@ struct CompTracker {
     if (cap > 0.0) max_ff_excess = std::max(max_ff_excess, (ffa - cap) / cap);
     else ok = ok && ffa == 0.0;
     // from the stored damage alone (1-D = omD, L = -ln omD: exact as D -> 1), not from the cached u*
-    const double Ssp = cap + s.omD * p.ks * pure_mode_ustar_L(p.Ss / p.ks, p.ufs, -std::log(s.omD));
+    const double Ssp = cap + s.omD * sec.ks * pure_mode_ustar_L(sec.Ss / sec.ks, p.ufs, -std::log(s.omD));
     max_surf_excess = std::max(max_surf_excess, (fsa - Ssp) / Ssp);
-    min_ddiss = std::min(min_ddiss, (o.dissipated - diss_prev) / std::max(std::fabs(s.work), 1e-300));
-    diss_prev = o.dissipated;
+    min_ddiss = std::min(min_ddiss, (o.energy_released - diss_prev) / std::max(std::fabs(s.work), 1e-300));
+    diss_prev = o.energy_released;
     return o;
   }
   void expect_invariants(const char *what) const
@@ -437,40 +445,41 @@ struct CompTracker {
 TEST(SofteningLaw, CompressionShearPeakAndEndsSliding)
 {
   const SofteningBondParams p = study();
-  const double N = 200.0, un = -N / p.kn, h = 1e-9, muN = p.mu * N, u0 = muN / p.ks;
+  const SofteningBondSection sec = section_of(p);
+  const double N = 200.0, un = -N / sec.kn, h = 1e-9, muN = p.mu * N, u0 = muN / sec.ks;
   const double dir[3] = {0.0, 0.6, -0.8};
   CompTracker t(p);
   double peak = 0.0, u_peak = 0.0, max_curve = 0.0, max_elastic = 0.0, u_first_damage = -1.0;
   double diss10 = 0.0;
   for (int i = 1; i <= 20000; i++) {
-    const SofteningOutcome &o = t.step(un, h * dir[0], h * dir[1], h * dir[2]);
+    const SofteningBondOutcome &o = t.step(un, h * dir[0], h * dir[1], h * dir[2]);
     ASSERT_EQ(o.broke, 0);
-    if (i == 10000) diss10 = o.dissipated;
+    if (i == 10000) diss10 = o.energy_released;
     EXPECT_NEAR(o.fn, -N, 1e-12 * N);
     const double u = norm(t.s.us), F = norm(o.fs);
     if (F > peak) { peak = F; u_peak = u; }
-    if (t.s.D == 0.0) max_elastic = std::max(max_elastic, std::fabs(F - p.ks * u) / (p.ks * u));
+    if (t.s.D == 0.0) max_elastic = std::max(max_elastic, std::fabs(F - sec.ks * u) / (sec.ks * u));
     else if (u_first_damage < 0.0) u_first_damage = u;
-    const double Fa = u <= u0 ? p.ks * u : muN + curve(p.ks, p.Ss, p.ufs, u - u0);
+    const double Fa = u <= u0 ? sec.ks * u : muN + curve(sec.ks, sec.Ss, p.ufs, u - u0);
     max_curve = std::max(max_curve, std::fabs(F - Fa) / Fa);
     EXPECT_LT(dot(o.fs, dir), 0.0);    // opposes the sliding
   }
-  const SofteningOutcome o = t.o;
+  const SofteningBondOutcome o = t.o;
   SofteningBondState &s = t.s;
   const double fs_end = norm(o.fs);
   t.expect_invariants("forward");
   EXPECT_EQ(t.nstarted, 1);
   EXPECT_EQ(s.status, SOFT_SOFTENING);
   EXPECT_LT(s.D, 1.0);
-  EXPECT_NEAR(peak, p.Ss + muN, 1e-9 * (p.Ss + muN));    // S'_s at D = 0
-  EXPECT_NEAR(u_peak, p.Ss / p.ks + u0, 1.01 * h);
-  EXPECT_GT(u_first_damage, p.Ss / p.ks + u0 - 1e-3 * h);
+  EXPECT_NEAR(peak, sec.Ss + muN, 1e-9 * (sec.Ss + muN));    // S'_s at D = 0
+  EXPECT_NEAR(u_peak, sec.Ss / sec.ks + u0, 1.01 * h);
+  EXPECT_GT(u_first_damage, sec.Ss / sec.ks + u0 - 1e-3 * h);
   EXPECT_LE(max_elastic, 1e-12);                        // elastic stiffness k_s before damage
   EXPECT_LE(max_curve, 1e-9);
   EXPECT_NEAR(fs_end, muN, 1e-6 * muN);
   EXPECT_NEAR(norm(s.ff), muN, 1e-12 * muN);            // the friction is sliding
   // sliding from 10 to 20 um dissipates mu N * 10 um = 1e-3 J (the cohesive branch is spent by then)
-  const double slide = o.dissipated - diss10;
+  const double slide = o.energy_released - diss10;
   EXPECT_NEAR(slide, 1e-3, 1e-6 * 1e-3);
   std::printf("[measured] compression-shear N = 200 N: peak %.15g N (S_s + mu N = 600, rel err %.3g) at |us| = "
               "%.6g m, max rel err vs k_s u / mu N + S_s exp(-x) %.3g, elastic err %.3g\n",
@@ -481,13 +490,13 @@ TEST(SofteningLaw, CompressionShearPeakAndEndsSliding)
               t.max_surf_excess);
   // reversing the shear by 0.05 um: the slider sticks, stiffness k_s, |ff| 100 -> 50 N; nothing is
   // dissipated (the work is recovered from the stored 0.5 D |ff|^2 / k_s)
-  const double diss_before = o.dissipated;
+  const double diss_before = o.energy_released;
   double max_rev = 0.0, max_stiff = 0.0, fprev = dot(o.fs, dir);
   for (int i = 1; i <= 50; i++) {
-    const SofteningOutcome &o2 = t.step(un, -h * dir[0], -h * dir[1], -h * dir[2]);
-    max_rev = std::max(max_rev, std::fabs(o2.dissipated - diss_before) / diss_before);
+    const SofteningBondOutcome &o2 = t.step(un, -h * dir[0], -h * dir[1], -h * dir[2]);
+    max_rev = std::max(max_rev, std::fabs(o2.energy_released - diss_before) / diss_before);
     const double f = dot(o2.fs, dir);
-    max_stiff = std::max(max_stiff, std::fabs((f - fprev) / (p.ks * h) - 1.0));
+    max_stiff = std::max(max_stiff, std::fabs((f - fprev) / (sec.ks * h) - 1.0));
     fprev = f;
   }
   EXPECT_NEAR(norm(s.ff), 50.0, 1e-6 * 50);
@@ -497,16 +506,16 @@ TEST(SofteningLaw, CompressionShearPeakAndEndsSliding)
   std::printf("[measured] compression-shear reverse-stick: dissipation drift %.3g, stiffness rel err %.3g\n", max_rev,
               max_stiff);
   // release the compression: breaks on the first step it is not compressed
-  SofteningOutcome o3 = update(p, s, {0.5 * un, {0, 0, 0}}, kDtol);    // half the compression: still compressed
+  SofteningBondOutcome o3 = update(p, sec, s, {0.5 * un, {0, 0, 0}}, kDtol);    // half the compression: still compressed
   EXPECT_EQ(o3.broke, 0);
   EXPECT_LE(norm(s.ff), 50.0 * (1 + 1e-12));          // cap follows the normal force
-  o3 = update(p, s, {1e-9, {0, 0, 0}}, kDtol);
+  o3 = update(p, sec, s, {1e-9, {0, 0, 0}}, kDtol);
   EXPECT_EQ(o3.broke, 1);
   EXPECT_EQ(o3.fn, 0.0);
   EXPECT_EQ(norm(o3.fs), 0.0);
   EXPECT_EQ(s.status, SOFT_BROKEN);
   // a broken bond is inert if called again
-  o3 = update(p, s, {2e-9, {1e-9, 0, 0}}, kDtol);
+  o3 = update(p, sec, s, {2e-9, {1e-9, 0, 0}}, kDtol);
   EXPECT_EQ(o3.fn, 0.0);
   EXPECT_EQ(o3.broke, 0);
 }
@@ -519,7 +528,8 @@ TEST(SofteningLaw, CompressionShearPeakAndEndsSliding)
 TEST(SofteningLaw, CompressionShearReversal)
 {
   const SofteningBondParams p = study();
-  const double N = 200.0, un = -N / p.kn, h = 1e-9, muN = p.mu * N, u0 = muN / p.ks;
+  const SofteningBondSection sec = section_of(p);
+  const double N = 200.0, un = -N / sec.kn, h = 1e-9, muN = p.mu * N, u0 = muN / sec.ks;
   CompTracker t(p);
   double x = 0.0;    // us along x
   int dirn = 1;
@@ -536,11 +546,11 @@ TEST(SofteningLaw, CompressionShearReversal)
     while (sgn * (target - x) > 0.5 * h) {
       x += sgn * h;
       k++;
-      const SofteningOutcome &o = t.step(un, sgn * h, 0.0, 0.0);
+      const SofteningBondOutcome &o = t.step(un, sgn * h, 0.0, 0.0);
       ASSERT_EQ(o.broke, 0);
-      const double slip = t.s.us[0] + t.s.ff[0] / p.ks;
+      const double slip = t.s.us[0] + t.s.ff[0] / sec.ks;
       if (reversal && k <= 199) {    // stick: |ff| goes from C to -C over 2 u0 = 200 steps
-        max_stick_stiff = std::max(max_stick_stiff, std::fabs((fprev - o.fs[0]) / (sgn * p.ks * h) - 1.0));
+        max_stick_stiff = std::max(max_stick_stiff, std::fabs((fprev - o.fs[0]) / (sgn * sec.ks * h) - 1.0));
         max_stick_dD = std::max(max_stick_dD, (omD_rev - t.s.omD) / omD_rev);
       }
       if (reversal && std::fabs(slip) < ustar_rev * (1 - 1e-9) && (omD_rev - t.s.omD) > 1e-12 * omD_rev)
@@ -557,7 +567,7 @@ TEST(SofteningLaw, CompressionShearReversal)
   EXPECT_FALSE(damage_before_ustar);
   EXPECT_LT(t.s.D, 1.0);
   EXPECT_NEAR(norm(t.o.fs), muN, 1e-6 * muN);
-  EXPECT_GT(t.o.dissipated, 0.0);
+  EXPECT_GT(t.o.energy_released, 0.0);
   std::printf("[measured] compression-shear reversals: stick stiffness rel err %.3g, min dissipation increment "
               "%.3g |W|, max |ff| excess %.3g, max surface excess %.3g, |Fs| end %.12g N, 1-D = %.3g\n",
               max_stick_stiff, t.min_ddiss, t.max_ff_excess, t.max_surf_excess, norm(t.o.fs), 1.0 - t.s.D);
@@ -572,13 +582,14 @@ TEST(SofteningLaw, CompressionShearReversal)
 TEST(SofteningLaw, CompressionShearVaryingN)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   const double h = 1e-9;
   CompTracker t(p);
-  auto unof = [&](double N) { return -N / p.kn; };
+  auto unof = [&](double N) { return -N / sec.kn; };
   auto run = [&](int n, double N0, double N1, int sgn) {
     for (int i = 1; i <= n; i++) {
       const double N = N0 + (N1 - N0) * i / n;
-      const SofteningOutcome &o = t.step(unof(N), sgn * 0.6 * h, sgn * 0.8 * h, 0.0);
+      const SofteningBondOutcome &o = t.step(unof(N), sgn * 0.6 * h, sgn * 0.8 * h, 0.0);
       if (o.broke) return false;
     }
     return true;
@@ -587,7 +598,7 @@ TEST(SofteningLaw, CompressionShearVaryingN)
   ASSERT_TRUE(run(500, 200, 400, 1));
   ASSERT_TRUE(run(1, 400, 50, 1));
   const double f_after_drop = norm(t.o.fs), ff_after_drop = norm(t.s.ff);
-  const double Ssof_after_drop = t.s.omD * p.ks * pure_mode_ustar(p.Ss / p.ks, p.ufs, t.s.D);
+  const double Ssof_after_drop = t.s.omD * sec.ks * pure_mode_ustar(sec.Ss / sec.ks, p.ufs, t.s.D);
   ASSERT_TRUE(run(1000, 50, 300, 1));
   ASSERT_TRUE(run(9499, 300, 300, 1));
   const double f_hold300 = norm(t.o.fs);
@@ -605,7 +616,7 @@ TEST(SofteningLaw, CompressionShearVaryingN)
   std::printf("[measured] compression-shear varying N: |Fs| at 300 N hold %.12g N, at 100 N hold (reversed) "
               "%.12g N, min dissipation increment %.3g |W|, max |ff| excess %.3g, max surface excess %.3g\n",
               f_hold300, f_hold100, t.min_ddiss, t.max_ff_excess, t.max_surf_excess);
-  const SofteningOutcome &o = t.step(0.0, 0.0, 0.0, 0.0);
+  const SofteningBondOutcome &o = t.step(0.0, 0.0, 0.0, 0.0);
   EXPECT_EQ(o.broke, 1);
 }
 
@@ -615,22 +626,23 @@ TEST(SofteningLaw, CompressionShearVaryingN)
 TEST(SofteningLaw, CompressionAfterShearSamePeak)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   const double N = 200.0, h = 1e-9;
   CompTracker t(p);
   for (int i = 1; i <= 400; i++) t.step(0.0, h, 0.0, 0.0);
   EXPECT_EQ(t.s.D, 0.0);
-  for (int i = 1; i <= 10; i++) t.step(-N / p.kn * i / 10, 0.0, 0.0, 0.0);
+  for (int i = 1; i <= 10; i++) t.step(-N / sec.kn * i / 10, 0.0, 0.0, 0.0);
   EXPECT_EQ(norm(t.s.ff), 0.0);
-  EXPECT_NEAR(t.o.fs[0], -p.ks * 400 * h, 1e-12 * p.ks * 400 * h);
+  EXPECT_NEAR(t.o.fs[0], -sec.ks * 400 * h, 1e-12 * sec.ks * 400 * h);
   double peak = 0.0, max_elastic = 0.0;
   for (int i = 1; i <= 2000; i++) {
-    const SofteningOutcome &o = t.step(-N / p.kn, h, 0.0, 0.0);
+    const SofteningBondOutcome &o = t.step(-N / sec.kn, h, 0.0, 0.0);
     peak = std::max(peak, norm(o.fs));
-    if (t.s.D == 0.0) max_elastic = std::max(max_elastic, std::fabs(norm(o.fs) / (p.ks * t.s.us[0]) - 1.0));
+    if (t.s.D == 0.0) max_elastic = std::max(max_elastic, std::fabs(norm(o.fs) / (sec.ks * t.s.us[0]) - 1.0));
     else EXPECT_GT(t.s.us[0], 6e-7 - 1e-3 * h);
   }
   t.expect_invariants("compression after shear");
-  EXPECT_NEAR(peak, p.Ss + p.mu * N, 1e-9 * (p.Ss + p.mu * N));
+  EXPECT_NEAR(peak, sec.Ss + p.mu * N, 1e-9 * (sec.Ss + p.mu * N));
   EXPECT_LE(max_elastic, 1e-12);
   std::printf("[measured] compression applied after 0.8 u_e shear: peak %.15g N (rel err %.3g)\n", peak,
               std::fabs(peak - 600.0) / 600.0);
@@ -642,17 +654,18 @@ TEST(SofteningLaw, CompressionAfterShearSamePeak)
 TEST(SofteningLaw, NormalKinkStepConservesEnergy)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   SofteningBondState s;
-  init_state(p, s);
-  SofteningOutcome o{};
-  for (int i = 1; i <= 800; i++) o = update(p, s, {i * 1e-9, {0, 0, 0}}, kDtol);
-  const double D1 = s.D, diss1 = o.dissipated;
+  init_state(p, sec, s);
+  SofteningBondOutcome o{};
+  for (int i = 1; i <= 800; i++) o = update(p, sec, s, {i * 1e-9, {0, 0, 0}}, kDtol);
+  const double D1 = s.D, diss1 = o.energy_released;
   ASSERT_GT(D1, 0.3);
   double max_drift = 0.0;
   for (double un : {-3e-7, 5e-7, -1e-7, 2e-7, 0.0, 8e-7}) {
-    o = update(p, s, {un, {0, 0, 0}}, kDtol);
+    o = update(p, sec, s, {un, {0, 0, 0}}, kDtol);
     EXPECT_EQ(s.D, D1);
-    max_drift = std::max(max_drift, std::fabs(o.dissipated - diss1) / diss1);
+    max_drift = std::max(max_drift, std::fabs(o.energy_released - diss1) / diss1);
   }
   EXPECT_LE(max_drift, 1e-12);
   std::printf("[measured] one-step tension/compression jumps: dissipation drift %.3g\n", max_drift);
@@ -672,8 +685,9 @@ TEST(SofteningLaw, NormalKinkStepConservesEnergy)
 TEST(SofteningLaw, EnergyModeIAndIIConverges)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   for (int mode = 0; mode < 2; mode++) {
-    const double k = mode == 0 ? p.kn : p.ks, S = mode == 0 ? p.Sn : p.Ss, uf = mode == 0 ? p.ufn : p.ufs;
+    const double k = mode == 0 ? sec.kn : sec.ks, S = mode == 0 ? sec.Sn : sec.Ss, uf = mode == 0 ? p.ufn : p.ufs;
     const double ue = S / k, A = S * ue / 2 + S * (uf - ue);
     double prev_disc = -1.0, prev_tot = -1.0;
     for (double N : {50.37, 500.37, 5000.37}) {
@@ -719,22 +733,23 @@ TEST(SofteningLaw, EnergyModeIAndIIConverges)
 TEST(SofteningLaw, UnloadReloadSecant)
 {
   const SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   const double h = 1e-9;
   SofteningBondState s;
-  init_state(p, s);
-  SofteningOutcome o{};
-  for (int i = 1; i <= 1000; i++) o = update(p, s, {i * h, {0, 0, 0}}, kDtol);
-  const double D1 = s.D, diss1 = o.dissipated;
+  init_state(p, sec, s);
+  SofteningBondOutcome o{};
+  for (int i = 1; i <= 1000; i++) o = update(p, sec, s, {i * h, {0, 0, 0}}, kDtol);
+  const double D1 = s.D, diss1 = o.energy_released;
   ASSERT_GT(D1, 0.5);
   EXPECT_GT(diss1, 0.0);
   double max_secant = 0.0, max_diss = 0.0, max_curve = 0.0;
   auto check_secant = [&](int i) {
-    o = update(p, s, {i * h, {0, 0, 0}}, kDtol);
+    o = update(p, sec, s, {i * h, {0, 0, 0}}, kDtol);
     EXPECT_EQ(s.D, D1) << i;
-    const double u = i * h, Fe = u > 0 ? (1 - D1) * p.kn * u : p.kn * u;
+    const double u = i * h, Fe = u > 0 ? (1 - D1) * sec.kn * u : sec.kn * u;
     if (Fe != 0.0) max_secant = std::max(max_secant, std::fabs(o.fn - Fe) / std::fabs(Fe));
     else EXPECT_EQ(o.fn, 0.0);
-    max_diss = std::max(max_diss, std::fabs(o.dissipated - diss1) / diss1);
+    max_diss = std::max(max_diss, std::fabs(o.energy_released - diss1) / diss1);
   };
   for (int i = 999; i >= -200; i--) check_secant(i);
   for (int i = -199; i <= 1000; i++) check_secant(i);
@@ -742,10 +757,10 @@ TEST(SofteningLaw, UnloadReloadSecant)
   EXPECT_LE(max_diss, 1e-9);
   double Dprev = D1;
   for (int i = 1001; i <= 1500; i++) {
-    o = update(p, s, {i * h, {0, 0, 0}}, kDtol);
+    o = update(p, sec, s, {i * h, {0, 0, 0}}, kDtol);
     EXPECT_GT(s.D, Dprev);
     Dprev = s.D;
-    const double Fa = curve(p.kn, p.Sn, p.ufn, i * h);
+    const double Fa = curve(sec.kn, sec.Sn, p.ufn, i * h);
     max_curve = std::max(max_curve, std::fabs(o.fn - Fa) / Fa);
   }
   EXPECT_LE(max_curve, 1e-9);
@@ -760,14 +775,15 @@ TEST(SofteningLaw, UnloadReloadSecant)
 TEST(SofteningLaw, BrittleLimitStable)
 {
   SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   p.ufn = 5e-7 * (1 + 1e-6);
   p.ufs = 5e-7 * (1 + 1e-6);
-  ASSERT_EQ(validate(p), "");
+  ASSERT_EQ(p.validate().message(), "");
   for (int mode = 0; mode < 2; mode++) {
     PureRun r = run_pure(p, mode, 1e-9, kDtol, 100000);
     EXPECT_TRUE(r.all_finite && r.monotone_D) << mode;
     EXPECT_EQ(r.n_broke, 1) << mode;
-    EXPECT_LE(r.peak, (mode == 0 ? p.Sn : p.Ss) * (1 + 1e-9)) << mode;
+    EXPECT_LE(r.peak, (mode == 0 ? sec.Sn : sec.Ss) * (1 + 1e-9)) << mode;
     EXPECT_LE(r.u_break, 5e-7 + 2e-9) << mode;
   }
   for (double th : {20.0, 45.0, 70.0}) {
@@ -784,7 +800,7 @@ TEST(SofteningLaw, BrittleLimitStable)
   CompTracker t(p);
   double peak = 0.0;
   for (int i = 1; i <= 2000; i++) {
-    const SofteningOutcome &o = t.step(-1e-7, 1e-9, 0, 0);
+    const SofteningBondOutcome &o = t.step(-1e-7, 1e-9, 0, 0);
     peak = std::max(peak, norm(o.fs));
   }
   t.expect_invariants("brittle compression-shear");
@@ -804,10 +820,11 @@ TEST(SofteningLaw, BrittleLimitStable)
 TEST(SofteningLaw, DuctileLimitStable)
 {
   SofteningBondParams p = study();
+  const SofteningBondSection sec = section_of(p);
   p.ufn = 1000 * 5e-7;
   p.ufs = 1000 * 5e-7;
   for (int mode = 0; mode < 2; mode++) {
-    const double k = mode == 0 ? p.kn : p.ks, S = mode == 0 ? p.Sn : p.Ss, uf = mode == 0 ? p.ufn : p.ufs;
+    const double k = mode == 0 ? sec.kn : sec.ks, S = mode == 0 ? sec.Sn : sec.Ss, uf = mode == 0 ? p.ufn : p.ufs;
     const double ue = S / k, h = ue / 5.37, A = S * ue / 2 + S * (uf - ue);
     PureRun r = run_pure(p, mode, h);
     EXPECT_TRUE(r.all_finite && r.monotone_D) << mode;
@@ -830,8 +847,8 @@ TEST(SofteningLaw, DuctileLimitStable)
   const double h = 1e-7, u0 = 1e-7;
   double peak = 0.0, max_curve = 0.0;
   for (int i = 1; i <= 100000; i++) {
-    const SofteningOutcome &o = t.step(-200.0 / p.kn, h, 0, 0);
-    const double u = t.s.us[0], F = norm(o.fs), Fa = u <= u0 ? p.ks * u : 100.0 + curve(p.ks, p.Ss, p.ufs, u - u0);
+    const SofteningBondOutcome &o = t.step(-200.0 / sec.kn, h, 0, 0);
+    const double u = t.s.us[0], F = norm(o.fs), Fa = u <= u0 ? sec.ks * u : 100.0 + curve(sec.ks, sec.Ss, p.ufs, u - u0);
     peak = std::max(peak, F);
     max_curve = std::max(max_curve, std::fabs(F - Fa) / Fa);
   }
