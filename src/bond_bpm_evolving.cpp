@@ -452,6 +452,37 @@ std::string BondBPMEvolving::read_string(FILE *fp) const
   return std::string(buf.data());
 }
 
+void BondBPMEvolving::write_coeffs(FILE *fp)
+{
+  const int nt = atom->nbondtypes, ni = 1 + coeff_ints(), nd = coeff_doubles();
+  std::vector<int> iv(ni * nt, 0);
+  std::vector<double> dv(nd * nt, 0.0);
+  for (int t = 1; t <= nt; t++) {
+    iv[ni * (t - 1)] = setflag[t];
+    pack_coeffs(t, &iv[ni * (t - 1) + 1], &dv[nd * (t - 1)]);
+  }
+  fwrite(iv.data(), sizeof(int), iv.size(), fp);
+  fwrite(dv.data(), sizeof(double), dv.size(), fp);
+}
+
+void BondBPMEvolving::read_coeffs(FILE *fp)
+{
+  if (!allocated) allocate();
+  const int nt = atom->nbondtypes, ni = 1 + coeff_ints(), nd = coeff_doubles();
+  std::vector<int> iv(ni * nt, 0);
+  std::vector<double> dv(nd * nt, 0.0);
+  if (comm->me == 0) {
+    utils::sfread(FLERR, iv.data(), sizeof(int), iv.size(), fp, nullptr, error);
+    utils::sfread(FLERR, dv.data(), sizeof(double), dv.size(), fp, nullptr, error);
+  }
+  MPI_Bcast(iv.data(), iv.size(), MPI_INT, 0, world);
+  MPI_Bcast(dv.data(), dv.size(), MPI_DOUBLE, 0, world);
+  for (int t = 1; t <= nt; t++) {
+    setflag[t] = iv[ni * (t - 1)];
+    if (setflag[t]) unpack_coeffs(t, &iv[ni * (t - 1) + 1], &dv[nd * (t - 1)]);
+  }
+}
+
 void BondBPMEvolving::write_restart(FILE *fp)
 {
   BondBPM::write_restart(fp);

@@ -105,12 +105,19 @@ class BondBPMEvolving : public BondBPM {
   std::string sname;    // own style name (bpm/parallel, bpm/softening)
   std::string label() const;    // sname, and the hybrid style it is a sub-style of
 
-  // restart: style-specific settings and per-type coefficients (rank 0 writes;
-  // read_* read on rank 0 and broadcast; read_coeffs allocates and sets setflag)
+  // restart: style-specific settings (rank 0 writes; read_* reads on rank 0 and
+  // broadcasts) and per-type coefficients: the table of every bond type is written
+  // and read here (setflag, then coeff_ints() ints and coeff_doubles() doubles per
+  // type); the style only packs and unpacks one type's coefficients
   virtual void write_style_settings(FILE *) {}
   virtual void read_style_settings(FILE *) {}
-  virtual void write_coeffs(FILE *) = 0;
-  virtual void read_coeffs(FILE *) = 0;
+  virtual int coeff_ints() const { return 0; }
+  virtual int coeff_doubles() const = 0;
+  virtual void pack_coeffs(int type, int *iv, double *dv) const = 0;
+  virtual void unpack_coeffs(int type, const int *iv, const double *dv) = 0;
+  virtual void allocate() = 0;
+  void write_coeffs(FILE *);
+  void read_coeffs(FILE *);
   int restart_settings_read;    // 1 once read_restart_settings found our block
   void make_fixes();            // events STORE/LOCAL fix (settings, read_restart)
   void write_string(FILE *, const std::string &) const;

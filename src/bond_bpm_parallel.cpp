@@ -108,15 +108,16 @@ void BondBPMParallel::read_style_settings(FILE *fp)
 
 static constexpr int NPARALLEL = 9;
 
-static void pack(const cdem::ParallelBondParams &p, double *v)
+void BondBPMParallel::pack_coeffs(int type, int *, double *v) const
 {
+  const cdem::ParallelBondParams &p = params[type];
   const double w[NPARALLEL] = {p.Eb, p.kappa_b, p.lambda, p.beta, p.sigma_t, p.C, p.phi, p.a, p.phi_r};
   for (int k = 0; k < NPARALLEL; k++) v[k] = w[k];
 }
 
-static cdem::ParallelBondParams unpack(const double *v)
+void BondBPMParallel::unpack_coeffs(int type, const int *, const double *v)
 {
-  cdem::ParallelBondParams p;
+  cdem::ParallelBondParams &p = params[type];
   p.Eb = v[0];
   p.kappa_b = v[1];
   p.lambda = v[2];
@@ -126,38 +127,11 @@ static cdem::ParallelBondParams unpack(const double *v)
   p.phi = v[6];
   p.a = v[7];
   p.phi_r = v[8];
-  return p;
 }
 
-void BondBPMParallel::write_coeffs(FILE *fp)
+int BondBPMParallel::coeff_doubles() const
 {
-  const int nt = atom->nbondtypes;
-  std::vector<double> v(NPARALLEL * nt, 0.0);
-  std::vector<int> set(nt, 0);
-  for (int t = 1; t <= nt; t++) {
-    set[t - 1] = setflag[t];
-    pack(params[t], &v[NPARALLEL * (t - 1)]);
-  }
-  fwrite(set.data(), sizeof(int), nt, fp);
-  fwrite(v.data(), sizeof(double), v.size(), fp);
-}
-
-void BondBPMParallel::read_coeffs(FILE *fp)
-{
-  if (!allocated) allocate();
-  const int nt = atom->nbondtypes;
-  std::vector<double> v(NPARALLEL * nt, 0.0);
-  std::vector<int> set(nt, 0);
-  if (comm->me == 0) {
-    utils::sfread(FLERR, set.data(), sizeof(int), nt, fp, nullptr, error);
-    utils::sfread(FLERR, v.data(), sizeof(double), v.size(), fp, nullptr, error);
-  }
-  MPI_Bcast(set.data(), nt, MPI_INT, 0, world);
-  MPI_Bcast(v.data(), v.size(), MPI_DOUBLE, 0, world);
-  for (int t = 1; t <= nt; t++) {
-    setflag[t] = set[t - 1];
-    if (setflag[t]) params[t] = unpack(&v[NPARALLEL * (t - 1)]);
-  }
+  return NPARALLEL;
 }
 
 cdem::ParallelBondSection BondBPMParallel::section(int type, int i1, int i2) const

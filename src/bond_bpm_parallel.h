@@ -36,12 +36,13 @@ class BondBPMParallel : public BondBPMEvolving {
   std::vector<cdem::ParallelBondParams> params;    // by bond type
   int moments;
 
-  void allocate();
+  void allocate() override;
   int parse_keyword(int, char **, int) override;
   void write_style_settings(FILE *) override;
   void read_style_settings(FILE *) override;
-  void write_coeffs(FILE *) override;
-  void read_coeffs(FILE *) override;
+  int coeff_doubles() const override;
+  void pack_coeffs(int, int *, double *) const override;
+  void unpack_coeffs(int, const int *, const double *) override;
   double normal_stiffness(int type, int i1, int i2) const override;
   cdem::ParallelBondSection section(int type, int i1, int i2) const;    // cdem::make_section of a bond
   void init_state(int type, int i1, int i2, double *state) override;

@@ -103,48 +103,35 @@ void BondBPMSoftening::read_style_settings(FILE *fp)
 
 static constexpr int NSOFT = 7;
 
-void BondBPMSoftening::write_coeffs(FILE *fp)
+void BondBPMSoftening::pack_coeffs(int type, int *iv, double *v) const
 {
-  const int nt = atom->nbondtypes;
-  std::vector<double> v(NSOFT * nt, 0.0);
-  std::vector<int> set(2 * nt, 0);    // setflag, form
-  for (int t = 1; t <= nt; t++) {
-    const cdem::SofteningBondParams &c = params[t];
-    set[2 * (t - 1)] = setflag[t];
-    set[2 * (t - 1) + 1] = c.form;
-    const double w[NSOFT] = {c.kn_or_E, c.ks_or_kappa, c.Sn_or_sn, c.Ss_or_ss, c.ufn, c.ufs, c.mu};
-    for (int k = 0; k < NSOFT; k++) v[NSOFT * (t - 1) + k] = w[k];
-  }
-  fwrite(set.data(), sizeof(int), set.size(), fp);
-  fwrite(v.data(), sizeof(double), v.size(), fp);
+  const cdem::SofteningBondParams &c = params[type];
+  iv[0] = c.form;
+  const double w[NSOFT] = {c.kn_or_E, c.ks_or_kappa, c.Sn_or_sn, c.Ss_or_ss, c.ufn, c.ufs, c.mu};
+  for (int k = 0; k < NSOFT; k++) v[k] = w[k];
 }
 
-void BondBPMSoftening::read_coeffs(FILE *fp)
+void BondBPMSoftening::unpack_coeffs(int type, const int *iv, const double *w)
 {
-  if (!allocated) allocate();
-  const int nt = atom->nbondtypes;
-  std::vector<double> v(NSOFT * nt, 0.0);
-  std::vector<int> set(2 * nt, 0);
-  if (comm->me == 0) {
-    utils::sfread(FLERR, set.data(), sizeof(int), set.size(), fp, nullptr, error);
-    utils::sfread(FLERR, v.data(), sizeof(double), v.size(), fp, nullptr, error);
-  }
-  MPI_Bcast(set.data(), set.size(), MPI_INT, 0, world);
-  MPI_Bcast(v.data(), v.size(), MPI_DOUBLE, 0, world);
-  for (int t = 1; t <= nt; t++) {
-    setflag[t] = set[2 * (t - 1)];
-    if (!setflag[t]) continue;
-    cdem::SofteningBondParams &c = params[t];
-    c.form = set[2 * (t - 1) + 1];
-    const double *w = &v[NSOFT * (t - 1)];
-    c.kn_or_E = w[0];
-    c.ks_or_kappa = w[1];
-    c.Sn_or_sn = w[2];
-    c.Ss_or_ss = w[3];
-    c.ufn = w[4];
-    c.ufs = w[5];
-    c.mu = w[6];
-  }
+  cdem::SofteningBondParams &c = params[type];
+  c.form = iv[0];
+  c.kn_or_E = w[0];
+  c.ks_or_kappa = w[1];
+  c.Sn_or_sn = w[2];
+  c.Ss_or_ss = w[3];
+  c.ufn = w[4];
+  c.ufs = w[5];
+  c.mu = w[6];
+}
+
+int BondBPMSoftening::coeff_ints() const
+{
+  return 1;    // the form (stiffness or modulus)
+}
+
+int BondBPMSoftening::coeff_doubles() const
+{
+  return NSOFT;
 }
 
 double BondBPMSoftening::normal_stiffness(int type, int i1, int i2) const
