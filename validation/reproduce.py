@@ -65,6 +65,9 @@ PROCEDURES = {
     # ... with the bond gap tolerance halved (0.05 rmin)
     "volume083_gap005": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.05"],
                              protocol="study"),
+    # ... 0.02 rmin: bonds nearly only between touching particles
+    "volume083_gap002": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.02"],
+                             protocol="study"),
 }
 
 #: test -> material, test name, generator arguments, deck, deck variables, quantities

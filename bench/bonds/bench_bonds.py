@@ -563,7 +563,7 @@ def main():
     lmp = find_lmp()
     work = args.out or tempfile.mkdtemp(prefix="cdem_bench_bonds_")
     todo = cases(args.only, args.steps_scale)
-    info = {"machine": machine(), "lmp": lmp, "build": build_info(lmp), "load_start": loadavg(), "load_rounds": [],
+    info = {"machine": machine(), "lmp": lmp.replace(os.path.expanduser("~"), "~"), "build": build_info(lmp), "load_start": loadavg(), "load_rounds": [],
             "repeat": args.repeat, "started": time.strftime("%Y-%m-%d %H:%M:%S")}
     print(f"lmp {lmp}  {info['build']}\nwork {work}\nmachine {info['machine']}  load {info['load_start']}",
           flush=True)
