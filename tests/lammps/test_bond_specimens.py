@@ -164,7 +164,9 @@ class Stability(ct.LammpsTestCase):
 
     Stated stable limit (doc/bond_bpm_parallel.md): dt_c = sqrt(m_min / K_max)
     with K_max the largest sum over one particle of its bonds' and contacts'
-    normal stiffness (kn_b A + k_n).  A hexagonal lattice has 6 bonds per disk."""
+    normal stiffness (kn_b A + k_n).  A hexagonal lattice has 6 bonds per disk.
+    Measured stability limit of the contrast-100 lattice (free vibration, bisection):
+    1.29 dt_c; tested stable at 0.95 x and unstable at 1.1 x that (DT_LIMIT below)."""
 
     def dtc(self, Emax, E_contact=18.3e9):
         return math.sqrt(M / (6 * (Emax + E_contact)))
@@ -217,6 +219,61 @@ run {steps}
                 (rows[:, 1] + 1.25 * rows[:, 2]).max() > 1e3 * (0.5 * 8 * M * 400 + rows[:, 3].max())
         except ct.LammpsError:
             blown = True    # LAMMPS stops on lost atoms / NaN: also a blow-up
+        self.assertTrue(blown)
+
+    # Measured stability limit (this file's dt_c, the stated estimate) of the contrast-100
+    # lattice of test_unstable_step_blows_up (unbreakable bonds, contacts on), vibrating
+    # freely from random displacements of 2e-8 m (no driven row: the driven scene's limit
+    # drifts with the strain, 1.24-1.25 dt_c over 2000 steps, below 1.2 over 6000, from the
+    # geometric stiffness of the stretched bonds).  Bisection, 5000 steps each (energy
+    # KE + 1.25 KE_rot + bond energy relative to its start, max over the run):
+    #   1.285 dt_c: max 1.0 (also over 20000 steps), 1.29: 1.028 (growing),
+    #   1.295: lost atoms.  Measured limit 1.29 dt_c (4Feb2025 build, 1 rank).
+    DT_LIMIT = 1.29
+
+    def free_vibration(self, f, steps=5000):
+        c = dict(sp.PARALLEL)
+        c[3] = f"{14.6e9 * 100} 1.6 1.0 0.1 1e15 1e15 18 1.0 26.6"
+        c[1] = c[2] = "18.3e9 1.77 1.0 0.1 1e15 1e15 18 1.0 26.6"
+        deck = sp.lattice("bpm/parallel", nx=8, ny=10, two_phase=True, coeffs=c) + ENERGY + f"""
+timestep {f * self.dtc(14.6e9 * 100)}
+run 0
+displace_atoms all random 2e-8 2e-8 0 4 units box
+fix 1 all nve/sphere disc
+fix 2 all enforce2d
+thermo_style custom step v_etot c_ke c_peb
+thermo_modify format float %.10g norm no
+thermo 100
+run {steps}
+"""
+        try:
+            rows = ct.thermo_rows(ct.run(deck, self.work), 4)[1:]
+        except ct.LammpsError:
+            return math.inf        # lost atoms / NaN: blown up
+        if not np.all(np.isfinite(rows)):
+            return math.inf
+        return rows[:, 1].max() / rows[0, 1]
+
+    def test_measured_limit_bracket(self):
+        # stable at 0.95 x the measured limit: the energy never exceeds its start by
+        # 1 % (measured: exactly 1.0, the contacts' friction only takes energy out)
+        self.assertLess(self.free_vibration(0.95 * self.DT_LIMIT), 1.01)
+        # unstable at 1.1 x the measured limit: energy grows by orders of magnitude
+        # (measured: lost atoms within 5000 steps from 1.295 dt_c on)
+        self.assertGreater(self.free_vibration(1.1 * self.DT_LIMIT), 1e3)
+
+    def test_driven_scene_unstable_at_1_1_measured_limit(self):
+        # the scene of test_unstable_step_blows_up at 1.1 x the measured limit (instead
+        # of 3 x dt_c) also blows up (measured: from 1.25 dt_c on within 2000 steps)
+        c = dict(sp.PARALLEL)
+        c[3] = f"{14.6e9 * 100} 1.6 1.0 0.1 1e15 1e15 18 1.0 26.6"
+        c[1] = c[2] = "18.3e9 1.77 1.0 0.1 1e15 1e15 18 1.0 26.6"
+        try:
+            rows = self.run_case("bpm/parallel", c, 14.6e9 * 100, 1.1 * self.DT_LIMIT, steps=2000)
+            blown = (not np.all(np.isfinite(rows))) or \
+                (rows[:, 1] + 1.25 * rows[:, 2]).max() > 1e3 * (0.5 * 8 * M * 400 + rows[:, 3].max())
+        except ct.LammpsError:
+            blown = True
         self.assertTrue(blown)
 
     def test_contrast_softening(self):

@@ -143,6 +143,28 @@ class TwoParticleParallel(ct.LammpsTestCase):
 
 
 # ------------------------------------------------------------------------- calibration decks
+# Measured references (issue 15): results.txt of each calibration deck on exactly the small
+# specimens and settings of CalibrationDecks below (generator defaults incl. its seed,
+# 1 rank), measured on the 4Feb2025 build.  Not analytic: the specimens are random
+# packings, so E, nu and the strengths are properties of these particular packings.
+# The runs are deterministic (two runs: identical results.txt).  Tolerance 2 %: the same
+# runs on 2 ranks (another summation order, i.e. a round-off perturbation of the kind a
+# different compiler or library gives) moved the values by at most 0.5 % (Brazilian
+# peak 0.51 %, Poisson's ratio 0.46 %, moduli <= 0.06 %, other peaks <= 0.22 %); a wrong
+# stiffness or strength law moves them by far more.  The event counts are not pinned
+# (they moved by 8-27 % on 2 ranks).
+CALIBRATION_REF = {
+    "comp": {"peak_force": 1674550.046, "strength": 83727502.3, "E": 19276614140.0,
+             "poisson": 0.1558204445, "E_platen": 17123833440.0},
+    "tens": {"peak_force": 86760.56094, "strength": 2892018.698, "disp_at_peak": 1.041385016e-05,
+             "E": 16464410130.0},
+    "braz": {"peak_force": 533533.411, "strength": 8491447.967},
+    "prism": {"peak_force": 1892.345697},
+    "n40": {"peak_force": 282.1812377},
+}
+CALIBRATION_RTOL = 0.02
+
+
 class CalibrationDecks(ct.LammpsTestCase):
     """Each calibration deck at reduced size writes curve.txt and a complete results.txt,
     and the post-processing reads its outputs."""
@@ -174,6 +196,12 @@ class CalibrationDecks(ct.LammpsTestCase):
         self.assertGreater(len(c["force"]), 20)
         return r, c
 
+    def check_reference(self, name, r):
+        """results.txt against the measured references (CALIBRATION_REF, 2 %)."""
+        for k, ref in CALIBRATION_REF[name].items():
+            self.assertAlmostEqual(float(r[k]) / ref, 1.0, delta=CALIBRATION_RTOL,
+                                   msg="%s %s = %s, reference %s" % (name, k, r[k], ref))
+
     def test_compression(self):
         out = os.path.join(self.work, "comp")
         run_deck("calibration/in.compression", self.work, data=self.spec["cube"], outdir=out,
@@ -183,6 +211,7 @@ class CalibrationDecks(ct.LammpsTestCase):
         self.assertTrue(5e9 < r["E"] < 6e10, r["E"])           # order of the mortar's 25 GPa
         self.assertTrue(0.0 < r["poisson"] < 0.5, r["poisson"])
         self.assertLess(c["force"][-1], 0.8 * r["peak_force"])  # stopped after the peak
+        self.check_reference("comp", r)
         postprocess("modulus", out, "--height", str(float(lammps_io.read_keyvalue(
             os.path.join(out, "meta.txt"))["H"])), "--width", "0.02", "--b", "1", "--lat-col", "lat")
         self.assertTrue(os.path.exists(os.path.join(out, "stress_strain.png")))
@@ -193,6 +222,7 @@ class CalibrationDecks(ct.LammpsTestCase):
                  vplaten=0.05)
         r, c = self.check_results(out, ["peak_force", "strength", "disp_at_peak", "E"])
         self.assertTrue(3e5 < r["strength"] < 3e7, r["strength"])   # MPa range
+        self.check_reference("tens", r)
         ev = lammps_io.concat_snapshots(lammps_io.read_dump_local(os.path.join(out, "events.txt")))
         self.assertGreater(len(ev["mode"]), 0)
 
@@ -203,6 +233,7 @@ class CalibrationDecks(ct.LammpsTestCase):
         r, c = self.check_results(out, ["peak_force", "strength"])
         self.assertAlmostEqual(r["strength"], 2 * r["peak_force"] / (math.pi * 0.04 * 1.0),
                                delta=1e-6 * r["strength"])
+        self.check_reference("braz", r)
         txt = postprocess("brazilian", out)
         self.assertIn("splitting strength", txt)
         self.assertTrue(os.path.exists(os.path.join(out, "hondros.png")))
@@ -211,7 +242,8 @@ class CalibrationDecks(ct.LammpsTestCase):
         out = os.path.join(self.work, "prism")
         run_deck("calibration/in.prism_bending", self.work, data=self.spec["prism"], outdir=out,
                  vplaten=0.05)
-        self.check_results(out, ["peak_force"])
+        r, _ = self.check_results(out, ["peak_force"])
+        self.check_reference("prism", r)
         meta = lammps_io.read_keyvalue(os.path.join(out, "meta.txt"))
         self.assertAlmostEqual(float(meta["b"]), 0.04)
 
@@ -221,6 +253,7 @@ class CalibrationDecks(ct.LammpsTestCase):
                  vplaten=0.05)
         r, c = self.check_results(out, ["peak_force"])
         self.assertGreater(r["n_softening_started"], 0)
+        self.check_reference("n40", r)
         self.assertGreater(c["cmod"].max(), 0)
         postprocess("all", out)
         self.assertTrue(os.path.exists(os.path.join(out, "fpz.csv")))

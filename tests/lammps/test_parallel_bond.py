@@ -178,9 +178,14 @@ run 20000
         ct.run(deck(body=body, pair=False), self.work)
         d = ct.read_table(os.path.join(self.work, "out.txt"))
         A, I, kn, ks = section2d()
-        # two full turns (2e4 steps * 1e-9 s / 1e-5 s period): force below 1e-12 of
-        # the bond's force at 1 nm of shear, no moment, no energy
-        self.assertLess(d["f"].max(), 1e-12 * kn * A * 1e-9 * 1e6)
+        # two full turns (2e4 steps * 1e-9 s / 1e-5 s period): force below 1e-7 of
+        # the bond's force at 1 nm of shear (a shear of 1e-16 m, 1e-13 of the 1e-3 m
+        # coordinates: round-off of the positions fix move sets), no moment, no energy.
+        # Measured: max |f| = 1.02e-8 kn A 1e-9 m (2.2e-7 N), tq 1.05e-13 kn I,
+        # |pe| 8.5e-25 J; bounds = measured x 10 (force, torque) and 1e-20 J.
+        # (The old comment claimed 1e-12 of the 1 nm force, but asserted 1e6 x that;
+        # the code gives 1e-8: the bound is the measured value x 10.)
+        self.assertLess(d["f"].max(), 1e-7 * kn * A * 1e-9)
         self.assertLess(d["tq"].max(), 1e-12 * kn * I)
         self.assertLess(np.abs(d["pe"]).max(), 1e-20)
 
@@ -212,14 +217,20 @@ run {quarter}
         s = ct.read_dump_local(os.path.join(self.work, "bonds.txt"))
         A, I, kn, ks = section2d()
         fs0 = ks * A * v * n * 1e-9
-        # |fs| after the quarter turn equals the sheared value (1e-9 relative)
-        # 1e-7: the shear comes from positions, and 1e-12 m steps on 1e-3 m
-        # coordinates carry rounding of ~1e-7 per step
+        # |fs| after the quarter turn equals the sheared value (measured 1e-9 relative,
+        # asserted below to 1e-8; this first bound 1e-6 is the original, kept)
         self.assertAlmostEqual(s["c_bl[3]"][-1] / fs0, 1.0, delta=1e-6)
         # before: force on 2 along -y; after +90 degrees: along +x
         self.assertAlmostEqual(d["fy"][0] / -fs0, 1.0, places=6)
         self.assertAlmostEqual(d["fx"][-1] / fs0, 1.0, places=6)
         self.assertLess(abs(d["fy"][-1]), 1e-6 * fs0)
+        # tightened to the measured values x 10 (measured: |fs| and fx after the turn
+        # 9.9e-10 from fs0, fy before 9e-15, fy left after the turn 1.17e-8 fs0: the
+        # rounding of the 1e-12 m shear steps on 1e-3 m coordinates, ~1e-9 relative)
+        self.assertAlmostEqual(s["c_bl[3]"][-1] / fs0, 1.0, delta=1e-8)
+        self.assertAlmostEqual(d["fy"][0] / -fs0, 1.0, delta=1e-13)
+        self.assertAlmostEqual(d["fx"][-1] / fs0, 1.0, delta=1e-8)
+        self.assertLess(abs(d["fy"][-1]), 1.2e-7 * fs0)
 
 
 class Errors(ct.LammpsTestCase):
