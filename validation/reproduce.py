@@ -268,9 +268,8 @@ def cmd_plot(a):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    tests = [t for t in TESTS if any(os.path.exists(os.path.join(a.out, p, f"{t}_s{a.seed}",
-                                                                  "curve.txt"))
-                                     for p in a.procedure)]
+    done = lambda p, t: os.path.exists(os.path.join(a.out, p, f"{t}_s{a.seed}", "results.txt"))
+    tests = [t for t in TESTS if any(done(p, t) for p in a.procedure)]
     if not tests:
         raise SystemExit("no run folders to plot")
     n = len(tests)
@@ -278,7 +277,7 @@ def cmd_plot(a):
     for ax, t in zip(axs[0], tests):
         for p in a.procedure:
             d = os.path.join(a.out, p, f"{t}_s{a.seed}")
-            if not os.path.exists(os.path.join(d, "curve.txt")):
+            if not done(p, t):      # finished runs only
                 continue
             c = lammps_io.read_columns(os.path.join(d, "curve.txt"))
             m = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
