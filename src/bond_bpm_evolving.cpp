@@ -8,6 +8,8 @@
 
 #include "bond_bpm_evolving.h"
 
+#include "cdem_bond_kinematics.h"
+
 #include "atom.h"
 #include "cdem_vec.h"
 #include "comm.h"
@@ -332,43 +334,25 @@ void BondBPMEvolving::kinematics(int i1, int i2, const double *n_old, Kinematics
     return;
   }
   const double dt = update->dt;
-  // Increments over the step, objective and second-order accurate:
-  //   phi   = rotation of the bond line, from the old and new normals (exact angle)
-  //   th_i  = rotation of particle i, omega_i dt
-  //   nm    = mid-step normal
-  //   dus   = [d1 (phi - th1) + d2 (phi - th2)] x nm    (d1 + d2 = r)
-  // i.e. the relative displacement of the two material points at the contact.
-  // A rigid rotation (phi = th1 = th2) gives exactly zero for any step size.
-  double nm[3] = {n_old[0] + k.n[0], n_old[1] + k.n[1], n_old[2] + k.n[2]};
-  cdem::scale(1.0 / cdem::norm(nm), nm);
-  double phi[3];
-  cdem::cross(n_old, k.n, phi);
-  const double sphi = cdem::norm(phi);
-  if (sphi > 0.0) cdem::scale(std::atan2(sphi, cdem::dot(n_old, k.n)) / sphi, phi);
-
-  double a[3], th1[3], th2[3];
-  for (int c = 0; c < 3; c++) {
-    th1[c] = omega[i1][c] * dt;
-    th2[c] = omega[i2][c] * dt;
-    a[c] = k.d1 * (phi[c] - th1[c]) + k.d2 * (phi[c] - th2[c]);
+  cdem::BondIncrements inc;
+  if (dim == 2) {
+    cdem::increments_2d(n_old, k.n, k.d1, k.d2, omega[i1][2] * dt, omega[i2][2] * dt, inc,
+                        k.t_old, k.t_new);
+  } else {
+    const double th1[3] = {omega[i1][0] * dt, omega[i1][1] * dt, omega[i1][2] * dt};
+    const double th2[3] = {omega[i2][0] * dt, omega[i2][1] * dt, omega[i2][2] * dt};
+    cdem::increments_3d(n_old, k.n, k.d1, k.d2, th1, th2, inc, k.frame);
   }
-  cdem::cross(a, nm, k.dus);
-
-  double dth[3] = {th2[0] - th1[0], th2[1] - th1[1], th2[2] - th1[2]};
-  k.dtht = cdem::dot(dth, nm);
-  for (int c = 0; c < 3; c++) k.dthb[c] = dth[c] - k.dtht * nm[c];
-  k.twist = 0.5 * (cdem::dot(th1, nm) + cdem::dot(th2, nm));
-  // the increments, taken in the mid plane, join the stored vectors in the new plane
-  const cdem::FrameRotation half = cdem::frame_rotation(nm, k.n, 0.0);
-  half.apply(k.dus);
-  half.apply(k.dthb);
-  k.frame = cdem::frame_rotation(n_old, k.n, k.twist);
+  cdem::copy(inc.dus, k.dus);
+  cdem::copy(inc.dthb, k.dthb);
+  k.dtht = inc.dtht;
+  k.twist = inc.twist;
 }
 
 void BondBPMEvolving::carry(const Kinematics &k, double *vec) const
 {
-  k.frame.apply(vec);
-  cdem::project_out(k.n, vec);    // round-off only: keep it in the tangent plane
+  if (dim == 2) cdem::carry_2d(k.t_old, k.t_new, vec);
+  else cdem::carry_3d(k.frame, k.n, vec);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -89,7 +89,8 @@ class BondBPMEvolving : public BondBPM {
     double dthb[3];    // relative rotation increment, tangent-plane part
     double dtht;       // relative rotation increment about n
     double twist;      // mean spin about n times dt (frame update)
-    cdem::FrameRotation frame;    // old frame -> new frame, for the stored vectors
+    cdem::FrameRotation frame;    // 3D: old frame -> new frame, for the stored vectors
+    double t_old[3], t_new[3];    // 2D: in-plane tangents z x n of the old and new normal
     int increments;    // 0 during setup: the stored state is re-evaluated, not moved
   };
 
@@ -98,6 +99,8 @@ class BondBPMEvolving : public BondBPM {
   virtual int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) = 0;
   // n_old: bond normal of the previous step (history); increments are taken
   // about the mid-step normal and turned into the current tangent plane
+  // (2D: the same increments, computed with every vector in the xy plane and every
+  // rotation about z: no frame matrix, no trigonometry; see kinematics())
   void kinematics(int i1, int i2, const double *n_old, Kinematics &k);
   // rotate a stored vector carried by the bond frame into the new frame
   void carry(const Kinematics &k, double *v) const;

@@ -94,6 +94,21 @@ struct ParallelBondParams {
   double a;          // cap multiplier >= 1
   double phi_r;      // rad residual friction angle, [0, pi/2)
   ParamError validate() const;    // the first invalid value, in the order above
+  // tan(phi), tan(phi_r), computed once per value of the angle (not per bond-step)
+  double tan_phi() const { return tan_phi_.of(phi); }
+  double tan_phi_r() const { return tan_phi_r_.of(phi_r); }
+  struct TanCache {
+    mutable double angle = -1.0, value = 0.0;    // -1: nothing cached (angles are >= 0)
+    double of(double x) const
+    {
+      if (x != angle) {
+        value = std::tan(x);
+        angle = x;
+      }
+      return value;
+    }
+  };
+  TanCache tan_phi_, tan_phi_r_;
 };
 
 struct ParallelBondSection { double Rb, L, A, I, J, kn, ks; int dim; };    // kn, ks in Pa/m
@@ -199,7 +214,7 @@ inline double stored_energy(const ParallelBondSection &g, const ParallelBondStat
 inline double shear_strength(const ParallelBondParams &p, double sigma_n)
 {
   if (p.phi == 0.0) return p.C;
-  const double tp = std::tan(p.phi);
+  const double tp = p.tan_phi();
   if (sigma_n >= p.C * (p.a - 1.0) / tp) return p.a * p.C;
   return std::max(0.0, p.C + sigma_n * tp);
 }
@@ -211,7 +226,6 @@ inline void parallel_step(const ParallelBondParams &p, const ParallelBondSection
                           ParallelBondOutcome &out)
 {
   const int status = static_cast<int>(s.status);
-  const double tan_r = std::tan(p.phi_r);
 
   if (status == PB_BROKEN) {    // should not be called; keep it inert
     clear(s);
@@ -229,6 +243,7 @@ inline void parallel_step(const ParallelBondParams &p, const ParallelBondSection
     }
     s.fn = g.kn * g.A * inc.un;
     axpy(-g.ks * g.A, inc.dus, s.fs);
+    const double tan_r = p.tan_phi_r();
     cap(s.fs, tan_r * (-s.fn));
     zero(s.mb);
     s.mt = 0.0;
@@ -273,7 +288,7 @@ inline void parallel_step(const ParallelBondParams &p, const ParallelBondSection
     } else {
       zero(s.mb);
       s.mt = 0.0;
-      cap(s.fs, tan_r * (-s.fn));
+      cap(s.fs, p.tan_phi_r() * (-s.fn));
       s.status = PB_RESIDUAL;
     }
     out.energy_released = before - stored_energy(g, s, moments);

@@ -73,6 +73,34 @@ inline void zero(double *a) { a[0] = a[1] = a[2] = 0.0; }
 // remove the component of v along the unit vector n
 inline void project_out(const double *n, double *v) { axpy(-dot(n, v), n, v); }
 
+/* atan2(s, c) / s for s >= 0 (s = |n_old x n_new|, c = n_old . n_new of unit vectors):
+   the angle of a rotation over its sine.  A bond line turns by ~1e-7 rad per step, so
+   the usual case is a series: asin(s)/s = 1 + s^2/6 + 3 s^4/40 + ..., truncated where
+   the next term (5/112 s^6) is below 1e-19 (s < 1e-3): the same value as atan2 to
+   round-off, without its cost.  1 for s = 0. */
+inline double angle_over_sin(double s, double c)
+{
+  if (s < 1e-3 && c > 0.0) {
+    const double s2 = s * s;
+    return 1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0));
+  }
+  return std::atan2(s, c) / s;
+}
+
+/* cos and sin of a rotation angle; Taylor series below 1e-3 rad (truncation errors
+   t^6/720 and t^7/5040: < 2e-21), else the library functions. */
+inline void cos_sin(double t, double &c, double &s)
+{
+  if (std::fabs(t) < 1e-3) {
+    const double t2 = t * t;
+    c = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0));
+    s = t * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0)));
+    return;
+  }
+  c = std::cos(t);
+  s = std::sin(t);
+}
+
 /* Rotate v by the rotation of angle |w| about w/|w| (Rodrigues), w a rotation vector. */
 inline void rotate(const double *w, double *v)
 {
@@ -88,7 +116,7 @@ inline void rotate(const double *w, double *v)
 
 /* Objective update of a vector carried in a bond frame (reference form).
    The adapters (BondBPMEvolving::kinematics / carry) use the equivalent
-   matrix form frame_rotation() below; this Rodrigues form is kept as the
+   closed form frame_rotation() below; this Rodrigues form is kept as the
    independent reference the unit tests check frame_rotation() against
    (tests/unit/test_contact_law.cpp).
    The frame's normal turns from n_old to n_new (unit vectors) and the frame
@@ -113,45 +141,46 @@ inline void rotate_with_frame(const double *n_old, const double *n_new, double t
   }
 }
 
-/* The same update as a matrix, built once per bond and step and applied to
-   every stored vector of the bond (no trigonometry for the change of
-   normal: v' = c v + k x v + (k.v)/(1+c) k with k = n_old x n_new,
-   c = n_old.n_new; the twist, if any, is applied as a rotation about n_new). */
+/* The same update in closed form, set up once per bond and step and applied to every
+   stored vector of the bond (no trigonometry for the change of normal:
+   v' = c v + k x v + (k.v)/(1+c) k with k = n_old x n_new, c = n_old.n_new; the twist,
+   if any, then turns v' about n_new by Rodrigues' formula).  Applying the two rotations
+   one after the other costs less than composing them into a matrix for the two or
+   three vectors a bond carries. */
 struct FrameRotation {
-  double m[3][3];
+  double k[3], c, f;      // n_old x n_new, n_old . n_new, 1 / (1 + c)
+  double u[3], ct, st;    // twist axis n_new, cos and sin of the twist
+  bool twist;
   void apply(double *v) const
   {
-    const double a = m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2];
-    const double b = m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2];
-    v[2] = m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2];
-    v[0] = a;
-    v[1] = b;
+    double kxv[3];
+    cross(k, v, kxv);
+    const double fkv = f * dot(k, v);
+    double w[3];
+    for (int d = 0; d < 3; d++) w[d] = c * v[d] + kxv[d] + fkv * k[d];
+    if (!twist) {
+      copy(w, v);
+      return;
+    }
+    double uxw[3];
+    cross(u, w, uxw);
+    const double uw = (1.0 - ct) * dot(u, w);
+    for (int d = 0; d < 3; d++) v[d] = ct * w[d] + st * uxw[d] + uw * u[d];
   }
 };
 
 inline FrameRotation frame_rotation(const double *n_old, const double *n_new, double twist)
 {
   FrameRotation R;
-  double k[3];
-  cross(n_old, n_new, k);
-  const double c = dot(n_old, n_new);
-  const double f = c > -1.0 ? 1.0 / (1.0 + c) : 0.0;
-  // [k]x = skew(k)
-  const double K[3][3] = {{0, -k[2], k[1]}, {k[2], 0, -k[0]}, {-k[1], k[0], 0}};
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) R.m[i][j] = (i == j ? c : 0.0) + K[i][j] + f * k[i] * k[j];
-  if (twist != 0.0) {
-    // compose with the rotation by `twist` about n_new
-    const double ct = std::cos(twist), st = std::sin(twist);
-    const double *u = n_new;
-    const double U[3][3] = {{0, -u[2], u[1]}, {u[2], 0, -u[0]}, {-u[1], u[0], 0}};
-    double T[3][3], M[3][3];
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) T[i][j] = (i == j ? ct : 0.0) + st * U[i][j] + (1 - ct) * u[i] * u[j];
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) M[i][j] = T[i][0] * R.m[0][j] + T[i][1] * R.m[1][j] + T[i][2] * R.m[2][j];
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) R.m[i][j] = M[i][j];
+  cross(n_old, n_new, R.k);
+  R.c = dot(n_old, n_new);
+  R.f = R.c > -1.0 ? 1.0 / (1.0 + R.c) : 0.0;
+  copy(n_new, R.u);
+  R.twist = twist != 0.0;
+  if (R.twist) cos_sin(twist, R.ct, R.st);
+  else {
+    R.ct = 1.0;
+    R.st = 0.0;
   }
   return R;
 }

@@ -6,14 +6,21 @@ Environment (set by ctest, see tests/CMakeLists.txt):
 """
 import os
 import shutil
-import subprocess
+import sys
 import tempfile
 import unittest
 
 import numpy as np
 
-LMP = os.environ.get("CDEM_LMP", "lmp")
 ROOT = os.environ.get("CDEM_ROOT", os.path.abspath(os.path.join(os.path.dirname(__file__), "..")))
+if os.path.join(ROOT, "tools") not in sys.path:
+    sys.path.insert(0, os.path.join(ROOT, "tools"))
+from cdem import run as lmprun  # noqa: E402
+
+try:
+    LMP = lmprun.find_lmp()
+except lmprun.LmpNotFoundError:
+    LMP = "lmp"
 MPIRUN = shutil.which("mpirun") or "mpirun"
 
 
@@ -28,14 +35,12 @@ def run(deck, workdir, np_=1, variables=None, expect_error=False, timeout=600):
     path = os.path.join(workdir, "in.test")
     with open(path, "w") as f:
         f.write(deck)
-    cmd = [LMP, "-nocite", "-in", "in.test", "-log", "log.lammps"]
-    for k, v in (variables or {}).items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        cmd = [MPIRUN, "-np", str(np_), "--oversubscribe"] + cmd
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env)
-    out = p.stdout + p.stderr
+    cmd = lmprun.lmp_command("in.test", lmp=LMP, np=np_, pre=["-nocite"], log="log.lammps",
+                             variables={k: str(v) for k, v in (variables or {}).items()},
+                             mpirun=MPIRUN, mpirun_args=lmprun.OVERSUBSCRIBE,
+                             always_mpirun=False)
+    p = lmprun.run(cmd, cwd=workdir, capture=True, timeout=timeout)
+    out = p.output
     if expect_error:
         if p.returncode == 0 and "ERROR" not in out:
             raise AssertionError("expected a LAMMPS error, run succeeded:\n" + out[-2000:])

@@ -14,5 +14,5 @@ extra=()
 [ -n "${CDEM_CACHE:-}" ] && extra+=("-DCDEM_CACHE=$CDEM_CACHE")
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "${extra[@]}" >/dev/null
 cmake --build "$BUILD_DIR" --parallel "$(nproc)"
-lmp=$(sed -n 's/^CDEM_LMP:FILEPATH=//p' "$BUILD_DIR/CMakeCache.txt")
+lmp=$(PYTHONPATH=tools /usr/bin/python3 -m cdem.run --find-lmp --build-dir "$BUILD_DIR")
 echo "[build] lmp: $lmp"

@@ -8,8 +8,9 @@
 #   bash tools/run-main.sh -- -var gravity 1 -var damping 0.7  # extra deck variables
 #
 # Steps: tools/build.sh (cached), tools/generate beam (D1, C10), examples/beam/in.beam under
-# mpirun with progress lines (step, CMOD, force, ETA), then tools/postprocess curve and
-# events on the output folder.  Prints where the results are.
+# mpirun with progress lines (step, CMOD, force, ETA; python3 -m cdem.run), results.txt's
+# derived peak_force (examples/calibration/derive.py bending), then tools/postprocess curve
+# and events on the output folder.  Prints where the results are.
 # Options:
 #   --out DIR        output folder (default out/main, or out/main_full with --full)
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
@@ -48,6 +49,7 @@ fi
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 PY=/usr/bin/python3
+export PYTHONPATH="$root/tools${PYTHONPATH:+:$PYTHONPATH}"
 t_start=$(date +%s)
 
 # ---- 1. build (cached: only relinks when sources changed)
@@ -55,8 +57,8 @@ if [ $build = 1 ]; then
   echo "[main] building (tools/build.sh) ..."
   bash tools/build.sh | tail -1
 fi
-LMP=$(sed -n 's/^CDEM_LMP:FILEPATH=//p' build/CMakeCache.txt)
-[ -x "$LMP" ] || { echo "[main] no lmp: run bash tools/build.sh" >&2; exit 1; }
+LMP=$($PY -m cdem.run --find-lmp) || exit 1
+[ -x "$LMP" ] || { echo "[main] no lmp at $LMP: run bash tools/build.sh" >&2; exit 1; }
 
 # ---- 2. specimen
 spec="$out/specimen/${size}_${material}"
@@ -66,32 +68,20 @@ $PY tools/generate beam --size "$size" --material "$material" --rmin "$rmin" --r
 natoms=$(sed -n 's/^variable natoms equal //p' "$spec.vars")
 echo "[main] $natoms particles, $(sed -n 's/^variable nbonds equal //p' "$spec.vars") bonds"
 
-# ---- 3. run, with progress
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-cmd=(mpirun -np "$np" "$LMP" -in examples/beam/in.beam -var root "$root" -var data "$spec"
-     -var material "$material" -var bond "$bond" -var vplaten "$vplaten" -var outdir "$out"
-     -log "$out/log.lammps" -screen none "${extra[@]}")
-echo "[main] ${cmd[*]}"
-echo "$(printf '%q ' "${cmd[@]}")" > "$out/command.txt"
+# ---- 3. run, with progress (cdem.run: mpirun -np N lmp ..., the log's progress lines echoed)
 t_run=$(date +%s)
-"${cmd[@]}" > "$out/stdout.txt" 2>&1 &
-pid=$!
-trap 'kill $pid 2>/dev/null || true' INT TERM
-last=""
-while kill -0 $pid 2>/dev/null; do
-  sleep 10
-  line=$(grep '^progress:' "$out/log.lammps" 2>/dev/null | tail -1 || true)
-  if [ -n "$line" ] && [ "$line" != "$last" ]; then
-    echo "[main] ${line#progress: }"
-    last=$line
-  fi
-  grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null | tail -n +1 > "$out/qs_warnings.txt" || true
-done
-if ! wait $pid; then
+rc=0
+$PY -m cdem.run --np "$np" --log "$out/log.lammps" --stdout "$out/stdout.txt" \
+    --command-file "$out/command.txt" --progress "[main] " examples/beam/in.beam -- \
+    -var root "$root" -var data "$spec" -var material "$material" -var bond "$bond" \
+    -var vplaten "$vplaten" -var outdir "$out" "${extra[@]}" || rc=$?
+grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null > "$out/qs_warnings.txt" || true
+if [ $rc != 0 ]; then
   echo "[main] LAMMPS failed: see $out/log.lammps and $out/stdout.txt" >&2
   tail -20 "$out/stdout.txt" >&2
   exit 1
 fi
+$PY examples/calibration/derive.py --deck examples/beam/in.beam "$out" > /dev/null
 t_end_run=$(date +%s)
 grep -h 'stopped' "$out/log.lammps" | grep -v '^print' | tail -1 | sed 's/^/[main] /'
 

@@ -23,7 +23,6 @@ import shlex
 import statistics
 import subprocess
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -32,7 +31,9 @@ ROOT = os.path.dirname(HERE)
 #: set CDEM_RUN_ROOT to a frozen copy to keep edits of the working tree out of long runs
 RUN_ROOT = os.environ.get("CDEM_RUN_ROOT", ROOT)
 sys.path.insert(0, os.path.join(ROOT, "tools"))
-from cdem import lammps_io  # noqa: E402
+from cdem import run as lmprun  # noqa: E402
+from cdem.errors import InputError  # noqa: E402
+from cdem.post import derive, lammps_io  # noqa: E402
 
 PY = "/usr/bin/python3"
 RUNS_CSV = os.path.join(HERE, "reproduction_runs.csv")
@@ -127,14 +128,7 @@ TESTS = {
 
 
 def lmp_path():
-    cache = os.path.join(ROOT, "build", "CMakeCache.txt")
-    if os.environ.get("CDEM_LMP"):
-        return os.environ["CDEM_LMP"]
-    with open(cache) as fh:
-        for line in fh:
-            if line.startswith("CDEM_LMP:FILEPATH="):
-                return line.split("=", 1)[1].strip()
-    raise RuntimeError("no lmp: run tools/build.sh first")
+    return lmprun.find_lmp()
 
 
 def one_run(name, proc, seed, lmp, outroot, extra_vars):
@@ -147,16 +141,21 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars):
             + ["--material", t["params"], "--seed", str(seed), "-q", "-o", spec])
     if not os.path.exists(spec + ".data"):
         subprocess.run(gcmd, check=True, cwd=ROOT)
-    lcmd = ([lmp, "-in", os.path.join(RUN_ROOT, "examples", t["deck"]),
-             "-var", "root", RUN_ROOT, "-var", "data", spec, "-var", "outdir", d,
-             "-var", "material", t["params"], "-var", "protocol", p["protocol"],
-             "-var", "dumps", "0"] + t["vars"] + p.get("vars", []) + extra_vars
-            + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
-    t0 = time.time()
-    r = subprocess.run(lcmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wall = time.time() - t0
+    lcmd = lmprun.lmp_command(
+        os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, mpirun=None,
+        variables={"root": RUN_ROOT, "data": spec, "outdir": d, "material": t["params"],
+                   "protocol": p["protocol"], "dumps": "0"},
+        args=t["vars"] + p.get("vars", []) + extra_vars
+        + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
+    r = lmprun.run(lcmd, cwd=ROOT, capture=True)
+    wall = r.wall_s
     rows = []
     res_path = os.path.join(d, "results.txt")
+    if r.returncode == 0 and os.path.exists(res_path):
+        try:        # peak_force, strength, ... (the decks write the raw outputs only)
+            derive.derive_deck(os.path.join(ROOT, "examples", t["deck"]), d)
+        except InputError as e:
+            print(f"[reproduce] {proc} {name} seed {seed}: no derived quantities ({e})", flush=True)
     if r.returncode != 0 or not os.path.exists(res_path):
         print(f"[reproduce] {proc} {name} seed {seed}: FAILED (exit {r.returncode}), see {d}",
               flush=True)

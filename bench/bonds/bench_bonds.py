@@ -48,17 +48,15 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from cdem import run as lmprun  # noqa: E402
 
 
 def find_lmp():
-    if os.environ.get("CDEM_LMP"):
-        return os.environ["CDEM_LMP"]
-    cache = os.path.join(ROOT, "build", "CMakeCache.txt")
-    with open(cache) as f:
-        for line in f:
-            if line.startswith("CDEM_LMP:FILEPATH="):
-                return line.split("=", 1)[1].strip()
-    sys.exit("no CDEM_LMP in build/CMakeCache.txt: configure the build first")
+    try:
+        return lmprun.find_lmp()
+    except lmprun.LmpNotFoundError as e:
+        sys.exit(str(e))
 
 
 # ------------------------------------------------------------------ 3D decks
@@ -289,15 +287,13 @@ def run_deck(lmp, deck, np_, workdir, name):
     os.makedirs(workdir, exist_ok=True)
     with open(os.path.join(workdir, f"in.{name}"), "w") as f:
         f.write(deck)
-    cmd = [lmp, "-nocite", "-screen", "none", "-in", f"in.{name}", "-log", f"log.{name}"]
-    if np_ > 1:
-        cmd = ["mpirun", "-np", str(np_)] + cmd
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, env=env, timeout=900)
+    cmd = lmprun.lmp_command(f"in.{name}", lmp=lmp, np=np_, pre=["-nocite", "-screen", "none"],
+                             log=f"log.{name}", always_mpirun=False)
+    p = lmprun.run(cmd, cwd=workdir, capture=True, timeout=900)
     with open(os.path.join(workdir, f"log.{name}")) as f:
         text = f.read()
     if p.returncode != 0 or "ERROR" in text:
-        raise RuntimeError(f"{name} failed ({p.returncode}):\n{p.stdout[-2000:]}{p.stderr[-2000:]}{text[-2000:]}")
+        raise RuntimeError(f"{name} failed ({p.returncode}):\n{p.output[-4000:]}{text[-2000:]}")
     return parse_log(text)
 
 

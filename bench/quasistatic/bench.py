@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Quasi-static loading at a bearable cost: convergence and wall-time runs of the notched
-C10 beam (examples/beam/in.beam through tools/run_beam.py).  See README.md here.
+C10 beam (examples/beam/in.beam through cdem.beam, the library of tools/run_beam.py).  See README.md here.
 
     bench/quasistatic/bench.py rate --rmin 1e-3 --rmax 2e-3 --velocities 0.02,0.01,0.005
     bench/quasistatic/bench.py resolution --radii 2e-3:4e-3,1e-3:2e-3,0.75e-3:1.5e-3 --vplaten 0.01
@@ -22,8 +22,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 
-import run_beam  # noqa: E402
-from cdem import lammps_io  # noqa: E402
+from cdem import beam  # noqa: E402
+from cdem.post import lammps_io  # noqa: E402
 
 OUT = os.path.join(ROOT, "bench", "out", "quasistatic")
 FIELDS = ["study", "tag", "size", "material", "bond", "rmin", "rmax", "natoms", "nbonds",
@@ -46,10 +46,10 @@ def append(study, row):
 def one(study, tag, data, a, vplaten, gen_wall=None, extra=None):
     out = os.path.join(OUT, study, tag)
     print("[bench] %s %s: v = %g m/s -> %s" % (study, tag, vplaten, out), flush=True)
-    wall = run_beam.run(data, out, a.material, a.bond, vplaten, a.np, dict(extra or {}),
-                        echo=not a.quiet, every=30.0)
-    run_beam.postprocess(out, events=False)
-    row = run_beam.summarise(out, wall, gen_wall)
+    wall = beam.run(data, out, a.material, a.bond, vplaten, a.np, dict(extra or {}),
+                    echo=not a.quiet, every=30.0).wall_s
+    beam.postprocess(out, events=False)
+    row = beam.summarise(out, wall, gen_wall)
     row.update(study=study, tag=tag, seed=a.seed,
                extra=" ".join("%s=%s" % kv for kv in (extra or {}).items()))
     append(study, row)
@@ -63,7 +63,7 @@ def specimen(study, tag, size, a, rmin, rmax):
                                                                            rmax, a.seed))
     gw = None
     if not os.path.exists(prefix + ".data"):
-        gw = run_beam.generate(prefix, size, a.material, rmin, rmax, a.seed)
+        gw = beam.generate(prefix, size, a.material, rmin, rmax, a.seed)
     return prefix, gw
 
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Generate the calibration specimens into out/calibration/specimens/ (the paths the
-# calibration decks and tools/cdem/calibration_default.json expect).
+# calibration decks and tools/cdem/calibrate/calibration_default.json expect).
 #
 #   bash examples/calibration/make_specimens.sh            # each set at its calibration resolution
 #   bash examples/calibration/make_specimens.sh --radius-factor 2 --out out/calibration/specimens_x2

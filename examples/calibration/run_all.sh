@@ -5,7 +5,8 @@
 #   bash examples/calibration/run_all.sh [--radius-factor F] [--out DIR] [--only a,b] [--np N]
 #
 # Specimens: examples/calibration/make_specimens.sh (at F x the calibrated radii) into
-# DIR/specimens; runs into DIR/<test>; table: DIR/table.md (examples/calibration/summarise.py).
+# DIR/specimens; runs into DIR/<test> (python3 -m cdem.run, then derive.py adds the derived
+# quantities to results.txt); table: DIR/table.md (examples/calibration/summarise.py).
 # Loading: compression and Brazilian platens 0.05 m/s each, prism and notched beam 0.01 m/s,
 # direct tension 0.01 m/s (the study's value); see doc/examples.md for the rate checks.
 set -euo pipefail
@@ -25,8 +26,9 @@ done
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 spec=$out/specimens
-LMP=$(sed -n 's/^CDEM_LMP:FILEPATH=//p' build/CMakeCache.txt)
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+PY=/usr/bin/python3
+export PYTHONPATH="$root/tools${PYTHONPATH:+:$PYTHONPATH}"
+$PY -m cdem.run --find-lmp > /dev/null || exit 1
 run() {   # name deck specimen vars...
   local name=$1 deck=$2 sp=$3; shift 3
   if [ -n "$only" ] && [[ "$only" != *",$name,"* ]]; then return; fi
@@ -35,9 +37,12 @@ run() {   # name deck specimen vars...
   mkdir -p "$out/$name"
   echo "[calibration] $name: $deck on $sp $*"
   local t0=$(date +%s)
-  mpirun -np "$np" "$LMP" -in "examples/calibration/$deck" -var root "$root" -var data "$spec/$sp" \
-      -var outdir "$out/$name" "$@" -log "$out/$name/log.lammps" -screen none > "$out/$name/stdout.txt" 2>&1 \
+  $PY -m cdem.run --np "$np" --log "$out/$name/log.lammps" --stdout "$out/$name/stdout.txt" \
+      "examples/calibration/$deck" -- -var root "$root" -var data "$spec/$sp" \
+      -var outdir "$out/$name" "$@" \
       || { echo "[calibration] $name FAILED (see $out/$name/log.lammps)"; return; }
+  $PY examples/calibration/derive.py --deck "examples/calibration/$deck" "$out/$name" > /dev/null \
+      || echo "[calibration] $name: no derived quantities (see above)"
   echo "[calibration]   $(( $(date +%s) - t0 )) s: $(grep -E '^(strength|peak_force|E|disp_at_peak) ' "$out/$name/results.txt" | tr '\n' ' ')"
 }
 run cube40_M02       in.compression  cube40_M02              -var specimen cube40 -var material M02 -var vplaten 0.05
@@ -50,4 +55,4 @@ run brazilian_C20    in.brazilian    brazilian_C20           -var material C20 -
 run tension_modified in.tension      tension_modified_mortar -var material modified_mortar -var vplaten 0.01
 run cube40_modified  in.compression  cube40_modified_mortar  -var specimen cube40 -var material modified_mortar -var vplaten 0.05
 run notched40_param  in.notched40    notched40_parametric_mortar -var vplaten 0.01
-/usr/bin/python3 examples/calibration/summarise.py "$out" --radius-factor "$f" | tee "$out/table.md"
+$PY examples/calibration/summarise.py "$out" --radius-factor "$f" | tee "$out/table.md"

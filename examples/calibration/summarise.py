@@ -9,7 +9,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
-from cdem import lammps_io  # noqa: E402
+from cdem.post import lammps_io  # noqa: E402
 
 # run folder, results key, scale to the table unit, unit, label, lab mean, lab sd, study model
 ROWS = [

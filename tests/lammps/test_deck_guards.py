@@ -6,7 +6,6 @@ with nothing moving.
 Run: cd tests/lammps && CDEM_LMP=... CDEM_ROOT=... /usr/bin/python3 -m unittest -v test_deck_guards
 """
 import os
-import subprocess
 import unittest
 
 import cdemtest as ct
@@ -16,13 +15,11 @@ ROOT = ct.ROOT
 
 def run_deck(deck, workdir, **variables):
     """Run examples/<deck> on one rank (no mpirun); returns (exit code, output)."""
-    cmd = [ct.LMP, "-nocite", "-in", os.path.join(ROOT, "examples", deck), "-log", "none",
-           "-var", "root", ROOT]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=120, env=env)
-    return p.returncode, p.stdout + p.stderr
+    cmd = ct.lmprun.lmp_command(os.path.join(ROOT, "examples", deck), lmp=ct.LMP, np=1,
+                                pre=["-nocite"], log="none",
+                                variables=dict({"root": ROOT}, **variables), mpirun=None)
+    p = ct.lmprun.run(cmd, cwd=workdir, capture=True, timeout=120)
+    return p.returncode, p.output
 
 
 class DeckGuards(ct.LammpsTestCase):

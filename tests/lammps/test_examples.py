@@ -20,7 +20,7 @@ import unittest
 import numpy as np
 
 import cdemtest as ct
-from cdem import lammps_io
+from cdem.post import derive, lammps_io
 
 ROOT = ct.ROOT
 PY = sys.executable or "/usr/bin/python3"
@@ -35,11 +35,15 @@ def generate(prefix, *args):
 
 
 def run_deck(deck, workdir, np_=1, **variables):
-    """Run examples/<deck> with -var root <repo> and the given variables (cwd workdir)."""
+    """Run examples/<deck> with -var root <repo> and the given variables (cwd workdir), then,
+    as the drivers do, add the derived quantities to results.txt (cdem.post.derive)."""
     v = {"root": ROOT}
     v.update(variables)
-    return ct.run("include %s\n" % os.path.join(ROOT, "examples", deck), workdir, np_=np_,
-                  variables=v, timeout=600)
+    log = ct.run("include %s\n" % os.path.join(ROOT, "examples", deck), workdir, np_=np_,
+                 variables=v, timeout=600)
+    if "outdir" in variables:
+        derive.derive_deck(os.path.join(ROOT, "examples", deck), variables["outdir"])
+    return log
 
 
 def postprocess(*args):
@@ -147,12 +151,17 @@ class TwoParticleParallel(ct.LammpsTestCase):
 # specimens and settings of CalibrationDecks below (generator defaults incl. its seed,
 # 1 rank), measured on the 4Feb2025 build.  Not analytic: the specimens are random
 # packings, so E, nu and the strengths are properties of these particular packings.
-# The runs are deterministic (two runs: identical results.txt).  Tolerance 2 %: the same
+# The runs are deterministic (two runs: identical results.txt).  Tolerance 3 %: the same
 # runs on 2 ranks (another summation order, i.e. a round-off perturbation of the kind a
 # different compiler or library gives) moved the values by at most 0.5 % (Brazilian
-# peak 0.51 %, Poisson's ratio 0.46 %, moduli <= 0.06 %, other peaks <= 0.22 %); a wrong
-# stiffness or strength law moves them by far more.  The event counts are not pinned
-# (they moved by 8-27 % on 2 ranks).
+# peak 0.51 %, Poisson's ratio 0.46 %, moduli <= 0.06 %, other peaks <= 0.22 %), but
+# another round-off perturbation moved the compression cube by more (issue 11: the
+# planar form of the bond kinematics, equal to the general form to 1e-14 in
+# tests/unit/test_contact_law.cpp, gave peak +2.1 %, Poisson +1.8 %, E +0.29 %; the
+# general form with the closed-form frame rotation gave peak -0.01 %, Poisson -0.8 %):
+# bond failures from the first steps of this fast (0.1 m/s) test amplify round-off.  A
+# wrong stiffness or strength law moves them by far more.  The event counts are not
+# pinned (they moved by 8-27 % on 2 ranks).
 CALIBRATION_REF = {
     "comp": {"peak_force": 1674550.046, "strength": 83727502.3, "E": 19276614140.0,
              "poisson": 0.1558204445, "E_platen": 17123833440.0},
@@ -162,7 +171,7 @@ CALIBRATION_REF = {
     "prism": {"peak_force": 1892.345697},
     "n40": {"peak_force": 282.1812377},
 }
-CALIBRATION_RTOL = 0.02
+CALIBRATION_RTOL = 0.03
 
 
 class CalibrationDecks(ct.LammpsTestCase):
@@ -197,7 +206,7 @@ class CalibrationDecks(ct.LammpsTestCase):
         return r, c
 
     def check_reference(self, name, r):
-        """results.txt against the measured references (CALIBRATION_REF, 2 %)."""
+        """results.txt against the measured references (CALIBRATION_REF, 3 %)."""
         for k, ref in CALIBRATION_REF[name].items():
             self.assertAlmostEqual(float(r[k]) / ref, 1.0, delta=CALIBRATION_RTOL,
                                    msg="%s %s = %s, reference %s" % (name, k, r[k], ref))

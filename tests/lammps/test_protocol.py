@@ -16,7 +16,7 @@ import os
 import numpy as np
 
 import cdemtest as ct
-from cdem import lammps_io
+from cdem.post import lammps_io
 from test_examples import Specimens, generate, results, run_deck
 
 

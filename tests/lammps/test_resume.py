@@ -21,11 +21,10 @@ import sys
 import time
 
 import cdemtest as ct
-from cdem import lammps_io
+from cdem.post import lammps_io
 from test_examples import Specimens, generate, results, run_deck
 
-sys.path.insert(0, os.path.join(ct.ROOT, "tools"))
-import run_beam  # noqa: E402
+from cdem import beam as run_beam  # noqa: E402  (the library of tools/run_beam.py)
 
 K = 2000     # steps between checkpoints (ncheck 500)
 

@@ -27,9 +27,9 @@ TOOLS = os.path.join(ROOT, "tools")
 if TOOLS not in sys.path:
     sys.path.insert(0, TOOLS)
 
-from cdem import analysis as an  # noqa: E402
+from cdem.post import analysis as an  # noqa: E402
 from cdem import calibrate as cal  # noqa: E402
-from cdem import lammps_io as lio  # noqa: E402
+from cdem.post import lammps_io as lio  # noqa: E402
 from cdem.errors import InputError, InputWarning  # noqa: E402
 
 PY = sys.executable
@@ -309,11 +309,7 @@ class TestDerive(Refusal):
     def test_declared_keys_match_what_is_written(self):
         """derive.py's DECK_RESULTS (used by calibrate's config check) lists what the
         prints of uniaxial.lmp / tpb_results.lmp and derive.py itself write."""
-        sys.path.insert(0, os.path.dirname(DERIVE))
-        try:
-            import derive
-        finally:
-            sys.path.pop(0)
+        from cdem.post import derive      # the library behind DERIVE
 
         def printed(name):
             with open(os.path.join(ROOT, "examples", "common", name)) as fh:
@@ -328,7 +324,7 @@ class TestDerive(Refusal):
                          printed("uniaxial.lmp"))
         self.assertEqual(set(derive.TPB_KEYS) | set(derive.TEXT_KEYS),
                          printed("tpb_results.lmp"))
-        with open(DERIVE) as fh:
+        with open(derive.__file__) as fh:
             src = fh.read()
         written = set(re.findall(r'out\["(\w+)"\]\s*=', src))
         self.assertEqual(written, set().union(*derive.DERIVED_KEYS.values()))

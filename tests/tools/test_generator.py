@@ -1,4 +1,4 @@
-"""Specimen generator (tools/generate, tools/cdem/generator.py) on small specimens.
+"""Specimen generator (tools/generate, tools/cdem/generate/) on small specimens.
 
 Run: cd tests/tools && PYTHONPATH=../../tools /usr/bin/python3 -m unittest -v test_generator
 
@@ -36,9 +36,21 @@ TOOLS = os.path.join(ROOT, "tools")
 if TOOLS not in sys.path:
     sys.path.insert(0, TOOLS)
 
-from cdem import generator as gen  # noqa: E402
-from cdem.gen_io import read_data  # noqa: E402
-from cdem.gen_geometry import Slot  # noqa: E402
+from cdem.generate.files import read_data  # noqa: E402
+from cdem.generate.geometry import Slot  # noqa: E402
+
+
+def _load_cli(path):
+    """The command-line script tools/generate as a module (its run/main in-process)."""
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader("generate_cli", path)
+    mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+    loader.exec_module(mod)
+    return mod
+
+
+gen = _load_cli(os.path.join(TOOLS, "generate"))
 
 TMP = None
 CASES = {}
@@ -176,7 +188,7 @@ class TestFormat(unittest.TestCase):
 
 class TestGrading(unittest.TestCase):
     def test_scaled_grading_classes(self):
-        from cdem import gen_aggregates as ga
+        from cdem.generate import aggregates as ga
         g = ga.scaled_grading(10.5e-3)
         lo = min(c[0] for c in g.classes)
         self.assertAlmostEqual(lo / 10.5e-3, 0.381, places=9)
@@ -568,7 +580,7 @@ if __name__ == "__main__":
 
 class TestRadiusDistribution(unittest.TestCase):
     def test_volume_uniform_draws(self):
-        from cdem.gen_pack import mean_particle_volume, sample_radii
+        from cdem.generate.pack import mean_particle_volume, sample_radii
         rng = np.random.default_rng(11)
         n = 200000
         for dim in (2, 3):
@@ -611,7 +623,7 @@ class TestRadiusDistribution(unittest.TestCase):
 
     def test_locked_in_stress_formula(self):
         """Two overlapping disks: p = F d / (2 V), F = E* 2 r_min ov / (R_i + R_j)."""
-        from cdem import gen_bonds as gb
+        from cdem.generate import bonds as gb
         x = np.array([[0.0, 0.0], [1.9e-3, 0.0]])
         r = np.array([1e-3, 1e-3])
         tree = cKDTree(x)

@@ -17,8 +17,8 @@ TOOLS = os.path.normpath(os.path.join(HERE, "..", "..", "tools"))
 if TOOLS not in sys.path:
     sys.path.insert(0, TOOLS)
 
-from cdem import analysis as an  # noqa: E402
-from cdem import lammps_io as lio  # noqa: E402
+from cdem.post import analysis as an  # noqa: E402
+from cdem.post import lammps_io as lio  # noqa: E402
 
 # --- fixtures in the exact layout LAMMPS 4Feb2025 writes ----------------------
 

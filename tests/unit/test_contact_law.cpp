@@ -1,11 +1,14 @@
 // Unit tests of the deformability-method contact stiffness (cdem_contact_law.h)
-// and of the objective frame update shared by the bond kernels (cdem_vec.h).
+// and of the objective frame update and bond kinematics shared by the bond kernels
+// (cdem_vec.h, cdem_bond_kinematics.h).
+#include "cdem_bond_kinematics.h"
 #include "cdem_contact_law.h"
 #include "cdem_vec.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 TEST(ContactLaw, DeformabilityStiffness2D)
 {
@@ -62,7 +65,7 @@ TEST(FrameUpdate, ManySmallStepsEqualOneLargeRotation)
   EXPECT_NEAR(v[2], 3.0, 1e-8);    // back after a full turn
 }
 
-TEST(FrameUpdate, MatrixFormEqualsRodrigues)
+TEST(FrameUpdate, ClosedFormEqualsRodrigues)
 {
   double n0[3] = {0.6, 0.0, 0.8}, n1[3] = {0.0, 0.6, 0.8};
   for (double twist : {0.0, 0.3, -2.0}) {
@@ -75,4 +78,65 @@ TEST(FrameUpdate, MatrixFormEqualsRodrigues)
   double n[3] = {0.6, 0.0, 0.8};
   cdem::frame_rotation(n0, n1, 0.7).apply(n);
   for (int c = 0; c < 3; c++) EXPECT_NEAR(n[c], n1[c], 1e-15);
+}
+
+// The series that replace atan2 and cos/sin on the per-step path agree with the library
+// functions to round-off on both sides of their switch-over (1e-3), at the angles a bond
+// turns by in a step (1e-12 .. 1e-2 rad)
+TEST(FrameUpdate, SmallAngleSeriesEqualLibrary)
+{
+  for (double t = 1e-12; t < 2e-2; t *= 1.37) {
+    const double s = std::sin(t), c = std::cos(t);
+    EXPECT_NEAR(cdem::angle_over_sin(s, c), std::atan2(s, c) / s, 4e-16) << "t = " << t;
+    double cs, sn;
+    cdem::cos_sin(t, cs, sn);
+    EXPECT_NEAR(cs, std::cos(t), 2e-16) << "t = " << t;
+    EXPECT_NEAR(sn, std::sin(t), 2e-16 * t) << "t = " << t;
+    cdem::cos_sin(-t, cs, sn);
+    EXPECT_NEAR(sn, -std::sin(t), 2e-16 * t) << "t = " << t;
+  }
+  // large angles and the obtuse side take the library path
+  EXPECT_DOUBLE_EQ(cdem::angle_over_sin(std::sin(2.5), std::cos(2.5)), 2.5 / std::sin(2.5));
+  EXPECT_DOUBLE_EQ(cdem::angle_over_sin(1e-4, -1.0), std::atan2(1e-4, -1.0) / 1e-4);
+}
+
+// The 2D specialisation of the bond kinematics (all vectors in the xy plane, rotations
+// about z) equals the general 3D form to round-off: increments and carried vectors, for
+// random normals turning by 1e-9 .. 1e-1 rad and random particle rotations
+TEST(BondKinematics, PlanarEqualsGeneral)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 2000; trial++) {
+    const double a0 = 3.2 * u(rng), dphi = std::pow(10.0, -9.0 + 8.0 * (0.5 + 0.5 * u(rng))) * (u(rng) < 0 ? -1 : 1);
+    const double n0[3] = {std::cos(a0), std::sin(a0), 0.0};
+    const double n1[3] = {std::cos(a0 + dphi), std::sin(a0 + dphi), 0.0};
+    const double d1 = 0.5e-3 * (1.1 + u(rng)), d2 = 0.5e-3 * (1.1 + u(rng));
+    const double th1z = 1e-6 * u(rng), th2z = 1e-6 * u(rng);
+    const double th1[3] = {0.0, 0.0, th1z}, th2[3] = {0.0, 0.0, th2z};
+    cdem::BondIncrements g, p;
+    cdem::FrameRotation frame;
+    double t0[3], t1[3];
+    cdem::increments_3d(n0, n1, d1, d2, th1, th2, g, frame);
+    cdem::increments_2d(n0, n1, d1, d2, th1z, th2z, p, t0, t1);
+    const double scale_us = (d1 + d2) * (std::fabs(dphi) + 2e-6);
+    for (int c = 0; c < 3; c++) {
+      EXPECT_NEAR(p.dus[c], g.dus[c], 1e-14 * scale_us) << trial;
+      EXPECT_NEAR(p.dthb[c], g.dthb[c], 1e-20) << trial;
+    }
+    EXPECT_NEAR(p.dtht, g.dtht, 1e-20);
+    EXPECT_NEAR(p.twist, g.twist, 1e-20);
+    // a shear force in the old tangent plane and a moment about z
+    const double fs = 1e3 * u(rng), mz = u(rng);
+    double v3[3] = {-fs * n0[1], fs * n0[0], 0.0}, v2[3] = {v3[0], v3[1], 0.0};
+    double m3[3] = {0.0, 0.0, mz}, m2[3] = {0.0, 0.0, mz};
+    cdem::carry_3d(frame, n1, v3);
+    cdem::carry_2d(t0, t1, v2);
+    cdem::carry_3d(frame, n1, m3);
+    cdem::carry_2d(t0, t1, m2);
+    for (int c = 0; c < 3; c++) {
+      EXPECT_NEAR(v2[c], v3[c], 1e-14 * 1e3) << trial;
+      EXPECT_NEAR(m2[c], m3[c], 1e-15) << trial;
+    }
+  }
 }

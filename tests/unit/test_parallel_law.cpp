@@ -20,11 +20,11 @@ constexpr double REL = 1e-12;
 const double DEG = std::acos(-1.0) / 180.0;
 
 ParallelBondParams classic_mortar()    // 3.1
-{ return {31.4e9, 3.0, 1.0, 1.0, 32.7e6, 32.7e6, 0.0, 1.0, 26.6 * DEG}; }
+{ return {31.4e9, 3.0, 1.0, 1.0, 32.7e6, 32.7e6, 0.0, 1.0, 26.6 * DEG, {}, {}}; }
 ParallelBondParams modified_mortar()   // 3.2
-{ return {22.1e9, 1.77, 1.0, 0.1, 5.0e6, 38.1e6, 0.0, 1.0, 26.6 * DEG}; }
+{ return {22.1e9, 1.77, 1.0, 0.1, 5.0e6, 38.1e6, 0.0, 1.0, 26.6 * DEG, {}, {}}; }
 ParallelBondParams c10_itz_capped()    // 3.5 ITZ with a = 1.5 so the cap is reachable
-{ return {14.6e9, 1.4, 1.0, 0.1, 6.4e6, 41.0e6, 18.0 * DEG, 1.5, 26.6 * DEG}; }
+{ return {14.6e9, 1.4, 1.0, 0.1, 6.4e6, 41.0e6, 18.0 * DEG, 1.5, 26.6 * DEG, {}, {}}; }
 
 ParallelBondIncrement opening(double un) { ParallelBondIncrement d{}; d.un = un; return d; }
 void expect_rel(double got, double want, double rel = REL) { EXPECT_NEAR(got, want, rel * std::fabs(want)); }

@@ -1,11 +1,13 @@
 """Exceptions and warnings of the concrete-dem tools.
 
-Library code (analysis, lammps_io, calibrate, ...) raises :class:`InputError`
-for input it refuses (a bad value in a file, an option or a configuration),
-with a message that names the bad value and where it is.  Only the
-command-line layer (the ``main`` functions of ``tools/postprocess`` and
-``tools/calibrate``) turns it into ``<tool>: error: <message>`` on stderr and
-exit code 2 (:func:`cli_error`).
+Library code (cdem.generate, cdem.post, cdem.calibrate, cdem.run, ...) raises
+:class:`InputError` for input it refuses (a bad value in a file, an option or a
+configuration), with a message that names the bad value and where it is, and
+:class:`RunError` when a simulation cannot be run or fails; it never calls
+``sys.exit``.  Only the command-line layer (``tools/generate``,
+``tools/postprocess``, ``tools/calibrate``, ``tools/run_beam.py``,
+``examples/calibration/derive.py``) turns them into ``<tool>: error: <message>``
+on stderr and exit code 2 for refused input (:func:`cli_error`).
 
 :class:`InputError` derives from ValueError, so existing ``except
 ValueError`` code keeps working.  Recoverable problems (e.g. the last
@@ -16,14 +18,27 @@ snapshot of a dump still being written) are reported with
 import sys
 import warnings
 
-__all__ = ["InputError", "InputWarning", "cli_error", "install_warning_format"]
+__all__ = ["CdemError", "InputError", "InputWarning", "RunError", "LmpNotFoundError",
+           "cli_error", "install_warning_format"]
 
 #: exit code of the tools for refused input
 EXIT_INPUT = 2
 
 
-class InputError(ValueError):
+class CdemError(Exception):
+    """Base of the concrete-dem tools' exceptions."""
+
+
+class InputError(CdemError, ValueError):
     """Input refused by a concrete-dem tool; the message names the bad value."""
+
+
+class RunError(CdemError, RuntimeError):
+    """A LAMMPS run could not be started or failed (exit code, missing output)."""
+
+
+class LmpNotFoundError(RunError):
+    """The project's lmp is neither in $CDEM_LMP nor in build/CMakeCache.txt."""
 
 
 class InputWarning(UserWarning):

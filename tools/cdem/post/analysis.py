@@ -15,7 +15,7 @@ import numpy as np
 from scipy import optimize, stats
 from scipy.spatial import cKDTree
 
-from .errors import InputError
+from ..errors import InputError
 
 #: Standard gravity (m/s^2), used for the RILEM self-weight correction.
 G_ACC = 9.81

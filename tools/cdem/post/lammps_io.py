@@ -1,7 +1,7 @@
 """Readers for the files LAMMPS (and the concrete-dem decks) write.
 
 Everything returns plain numpy arrays keyed by column name, so the analysis
-functions in :mod:`cdem.analysis` stay independent of file formats.
+functions in :mod:`cdem.post.analysis` stay independent of file formats.
 
 Formats handled
 ---------------
@@ -31,7 +31,7 @@ import warnings
 
 import numpy as np
 
-from .errors import InputError, InputWarning
+from ..errors import InputError, InputWarning
 
 __all__ = [
     "Snapshot", "iter_dump", "read_dump", "read_dump_custom", "read_dump_local",

@@ -1,6 +1,6 @@
 """Pictures of generated specimens (matplotlib, Agg): particles by type, bonds by type.
 
-  /usr/bin/python3 -m cdem.gen_plot OUT.data OUT.png [--bonds] [--window x0 x1 y0 y1]
+  /usr/bin/python3 -m cdem.generate.plot OUT.data OUT.png [--bonds] [--window x0 x1 y0 y1]
                                     [--width-px 2000] [--aggregates OUT.json]
 """
 import argparse
@@ -19,7 +19,7 @@ def plot(data, png, bonds=False, window=None, width_px=2000, title=None, agg_jso
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection, LineCollection
 
-    from .gen_io import read_data
+    from .files import read_data
     d = read_data(data)
     at = d["atoms"]
     x, y, diam, typ = at[:, 5], at[:, 6], at[:, 3], at[:, 2].astype(int)

@@ -19,7 +19,7 @@ import csv
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 # Reference grading of the study's max-16 mm concrete (doc/theory/specimens_measurement.md#aggregate-grading,
 # data/aggregate_grading.csv): class bounds in mm and measured volume

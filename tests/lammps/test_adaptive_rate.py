@@ -1,0 +1,112 @@
+"""Adaptive loading rate of three-point bending (-var rate adaptive, examples/common/tpb.lmp,
+tpb_adaptive.lmp).
+
+Stated behaviour: the platen starts at vfast; once the tangent stiffness has fallen below
+kfrac x its largest value on two checks in a row it slows down linearly to vplaten over
+tdecel and stays there.  On an elastic specimen (strengths 1e12 Pa: no bond can fail) an
+adaptive run reaches the same state as a constant-rate run: the force at the same platen
+displacement agrees within 2 % of the final force over the loaded part of the curve (at
+vfast = 10 vplaten the force oscillates by about 1.5 % about the constant-rate curve), and
+within 1 % at the end once the platen has slowed down to vplaten.  The platen velocity stays within [0, vfast] before the switch, never
+increases after it and is vplaten (to 1e-6) once tdecel has passed; the displacement is
+continuous.  Unknown or inconsistent options stop with an error naming them.
+
+A 20 x 80 mm mortar prism at radii 1-2 mm (173 disks); about 30 s on one core.
+"""
+import os
+import re
+
+import numpy as np
+
+import cdemtest as ct
+from test_examples import Specimens, generate, run_deck
+
+VPLATEN, VFAST, DMAX = 0.005, 0.05, 2e-5
+ELASTIC = dict(pb_sigmat_1=1e12, pb_C_1=1e12, material="M02", vplaten=VPLATEN, dmax=DMAX,
+               dumps=0, ncheck=100, nout=100)
+
+
+def curve(out):
+    c = np.loadtxt(os.path.join(out, "curve.txt"), comments="#")
+    return c[:, 1], c[:, 2], c[:, 3]    # time, disp, force (averaged over the last nout steps)
+
+
+def averaged(out):
+    """(displacement, force) pairs of one curve.txt interval each: the force is the average
+    over the interval, so it belongs to the mean displacement of the interval (for a
+    linear response exactly), not to the displacement at its end"""
+    _, d, f = curve(out)
+    return 0.5 * (d[1:] + d[:-1]), f[1:]
+
+
+class AdaptiveRate(ct.LammpsTestCase):
+    @classmethod
+    def setUpClass(cls):
+        b = Specimens.make()
+        cls.prism = generate(os.path.join(b, "prism_ad"), "prism", "--scale", "0.5",
+                             "--material", "M02", "--rmin", "1e-3", "--rmax", "2e-3")
+
+    def run_prism(self, name, **kw):
+        out = os.path.join(self.work, name)
+        v = dict(ELASTIC)
+        v.update(kw)
+        log = run_deck("calibration/in.prism_bending", self.work, data=self.prism, outdir=out, **v)
+        return out, log
+
+    def test_elastic_adaptive_reaches_constant_state(self):
+        cst, _ = self.run_prism("constant")
+        ada, log = self.run_prism("adaptive", rate="adaptive", vfast=VFAST)
+        self.assertNotIn("adaptive rate: tangent stiffness", log)    # elastic: no switch
+        dc, fc = averaged(cst)
+        da, fa = averaged(ada)
+        self.assertLess(len(da), len(dc) / 4)    # far fewer steps (rows every nout steps)
+        fend = fc[-1]
+        sel = (da > 0.3 * DMAX) & (da <= dc[-1])
+        self.assertGreater(sel.sum(), 5)
+        dev = np.abs(fa[sel] - np.interp(da[sel], dc, fc)) / fend
+        self.assertLess(dev.max(), 0.02, "force vs displacement, adaptive against constant")
+        self.assertLess(abs(fa[-1] - np.interp(da[-1], dc, fc)) / fend, 0.02)
+
+    def test_switch_rate_bounds_and_continuity(self):
+        # kfrac 0.99999: the first window after the ramp with any scatter switches; a short
+        # deceleration (1e-4 s) and a longer travel leave 1e-2 s at vplaten
+        ada, log = self.run_prism("switch", rate="adaptive", vfast=VFAST, kfrac=0.99999,
+                                  tdecel=1e-4, dmax=3e-5)
+        m = re.search(r"adaptive rate: tangent stiffness .* at step (\d+) .* over ([0-9.eE+-]+) s", log)
+        self.assertIsNotNone(m, "the switch is reported")
+        tdecel = float(m.group(2))
+        t, d, f = curve(ada)
+        v = np.diff(d) / np.diff(t)
+        tm = 0.5 * (t[1:] + t[:-1])
+        self.assertTrue(np.all(v >= -1e-6 * VFAST) and np.all(v <= VFAST * (1 + 1e-6)),
+                        "rate within [0, vfast]")
+        # continuous: no row-to-row jump beyond what vfast covers in the interval
+        self.assertTrue(np.all(np.abs(np.diff(d)) <= VFAST * np.diff(t) * (1 + 1e-6)), "continuous")
+        # after the switch: non-increasing, and vplaten once tdecel has passed
+        step = np.loadtxt(os.path.join(ada, "curve.txt"), comments="#")[:, 0]
+        sstep = int(m.group(1))
+        after = step[1:] > sstep
+        # (velocities from disp differences printed to 10 digits: 1e-6 relative)
+        self.assertTrue(np.all(np.diff(v[after]) <= 1e-6 * VFAST), "no acceleration after the switch")
+        tsw = t[np.searchsorted(step, sstep)]
+        late = tm > tsw + tdecel
+        self.assertGreater(late.sum(), 3)
+        np.testing.assert_allclose(v[late], VPLATEN, rtol=1e-6)
+        self.assertTrue(np.any(v[~after] > 0.5 * VFAST), "ran at vfast before the switch")
+        # the elastic end state again
+        cst, _ = self.run_prism("constant2", dmax=3e-5)
+        dc, fc = averaged(cst)
+        da, fa = averaged(ada)
+        self.assertLess(abs(fa[-1] - np.interp(da[-1], dc, fc)) / fc[-1], 0.01)
+
+    def test_bad_values_refused(self):
+        for kw, word in ((dict(rate="fast"), "rate fast"), (dict(rate="adaptive", kfrac=1.5), "kfrac (1.5)"),
+                         (dict(rate="adaptive", vfast=0.001), "vfast (0.001)")):
+            with self.assertRaises(ct.LammpsError) as e:
+                self.run_prism("bad", maxsteps=10, **kw)
+            self.assertIn(word, str(e.exception))
+
+
+if __name__ == "__main__":
+    import unittest
+    unittest.main()
