@@ -19,7 +19,9 @@
                            (kn, ks in N/m, Sn, Ss in N, per contact)
      SofteningBondState    per-bond history, 13 doubles; init_state(p, g, s)
      SofteningBondIncrement kinematic input of one step (un, dus)
-     update(p, g, s, inc, dtol) -> SofteningBondOutcome, once per bond and step:
+     update(p, g, s, inc, dtol[, flags]) -> SofteningBondOutcome, once per bond and step
+     (flags: SOFT_OUT_EVENTS, mode_mix and energy_released on event steps only;
+     SOFT_SOLVE_REFERENCE, the reference solver):
        broke             the bond broke THIS step (rule 5)
        mode              FailMode: FAIL_DAMAGE when broke, else FAIL_NONE
        removed           the adapter deletes the bond now (= broke)
@@ -63,12 +65,15 @@
        Since F_k = (1-D) k_k u_k and S_k,sof(D) = (1-D) k_k u_k*(D), f <= 0 is
        the ellipse (F_n/S_n,sof)^2 + (F_s/S_s,sof)^2 <= 1: at D = 0 the
        study's (F_n/S_n)^2 + (F_s/S_s)^2 = 1, in pure modes exactly (2).
-       If f(D_old) <= 0: nothing changes (elastic fast path; unloading and
-       reloading run along the secant).  Else D_new in (D_old,1) solves
+       If f(D_old) <= 0: nothing changes (elastic fast path, no transcendental
+       call; unloading and reloading run along the secant).  Else D_new in (D_old,1) solves
        f(D_new) = 0: f is strictly decreasing in L, bracketed by
          max(L_old, L^n(<u_n>), L^s(|u_s|)) <= L <= max(L^n(sqrt2 <u_n>), L^s(sqrt2 |u_s|)),
-       solved by Newton with bisection fallback to |dL| <= 1e-14 L (closed
-       form L^k(u) in pure modes).  The shrinking ellipses are similar iff
+       solved on the ellipse (softening_solve_warm: Newton in z = ln t with
+       u_n* = <u_n> sqrt(1+t^2), u_s* = |u_s| sqrt(1+1/t^2), warm-started from the
+       cached u*, no nested inverse; closed form L^k(u) in pure modes); the same
+       root to round-off as softening_solve_L_reference (Newton on L with
+       bisection fallback to |dL| <= 1e-14 L), which is its fallback.  The shrinking ellipses are similar iff
        k_n u_f^n/S_n = k_s u_f^s/S_s (equal rho); nothing here assumes it.
        1-D is floored at kMinFreeFraction (1e-15) so that D < 1 in double.
 
@@ -213,20 +218,37 @@ inline double pure_mode_L(double ue, double uf, double u)
 }
 inline double pure_mode_damage(double ue, double uf, double u) { return -std::expm1(-pure_mode_L(ue, uf, u)); }
 
-// u*(L): inverse of pure_mode_L (>= ue; +inf for L = +inf)
-inline double pure_mode_ustar_L(double ue, double uf, double L)
+// u*(L): inverse of pure_mode_L (>= ue; +inf for L = +inf).  Newton on h(x) of rule (2).
+// Cold start (no u_hint) from x0 below the root, until |dx| <= 1e-15 x.  u_hint > ue is
+// a warm start: the u* of a smaller L (the state's cached u*), so that Newton starts
+// below the root and climbs; a hint above the root (h > 0 there) is dropped for the
+// cold start.  Warm, the loop also stops as soon as the error left after the step is
+// below 1e-16 x (one log1p less than the cold criterion).
+inline double pure_mode_ustar_L(double ue, double uf, double L, double u_hint = 0.0)
 {
   if (!(L > 0.0)) return ue;
   if (!(L < std::numeric_limits<double>::infinity())) return L;
-  const double r = (uf - ue) / ue;    // rho - 1 > 0
-  double x = std::max(L / (1.0 + r), L - std::log1p(L * r));    // below the root
+  const double d = uf - ue, r = d / ue;    // r = rho - 1 > 0
+  double x = (u_hint - ue) / d;
+  bool warm = x > 0.0 && x < std::numeric_limits<double>::infinity();
+  if (!warm) x = std::max(L / (1.0 + r), L - std::log1p(L * r));    // below the root
   for (int it = 0; it < 100; ++it) {
-    const double xr = x * r;
-    const double dx = -(x + std::log1p(xr) - L) / (1.0 + r / (1.0 + xr));
+    const double xr = x * r, opxr = 1.0 + xr;
+    const double h = x + std::log1p(xr) - L;
+    if (warm && it == 0 && h > 0.0) {    // hint above the root: cold start
+      warm = false;
+      x = std::max(L / (1.0 + r), L - std::log1p(L * r));
+      continue;
+    }
+    const double dh = 1.0 + r / opxr;
+    const double dx = -h / dh;
     x += dx;
     if (!(std::fabs(dx) > 1e-15 * x)) break;
+    // warm: stop when the error left, <= c dx^2 with c = |h''|/(2 h') at the old
+    // iterate (h concave, |h''| decreasing, iterates below the root), is < 1e-16 x
+    if (warm && dx >= 0.0 && 0.5 * r * r / (opxr * (opxr + r)) * dx * dx <= 1e-16 * x) break;
   }
-  return ue + x * (uf - ue);
+  return ue + x * d;
 }
 // u*(D): displacement at which pure mode k has damage D (D >= 1 -> +inf)
 inline double pure_mode_ustar(double ue, double uf, double D)
@@ -321,8 +343,11 @@ inline double softening_loading(const SofteningBondState &s, double un, double u
 }
 
 /* Solve f(L) = 0 for L >= L_old (a = <un> , b = |us|, f(L_old) > 0). Returns L;
-   sets un_s, us_s to u_n*(L), u_s*(L). */
-inline double softening_solve_L(const SofteningBondParams &p, const SofteningBondSection &g, double a,
+   sets un_s, us_s to u_n*(L), u_s*(L).  Reference solver (the original one): Newton
+   on L with bisection fallback, each evaluation of f two cold inverses u*(L).  The
+   kernel uses softening_solve_L below; the unit tests pin it against this one, and
+   it is its fallback. */
+inline double softening_solve_L_reference(const SofteningBondParams &p, const SofteningBondSection &g, double a,
                                 double b, double L_old, double &un_s, double &us_s)
 {
   const double uen = g.Sn / g.kn, ues = g.Ss / g.ks;
@@ -361,6 +386,145 @@ inline double softening_solve_L(const SofteningBondParams &p, const SofteningBon
   return L;
 }
 
+namespace detail {
+/* Mixed mode (a, b > 0): the root of f(L) = 0 found on the ellipse itself.  Every
+   point of the ellipse (a/u_n*)^2 + (b/u_s*)^2 = 1 is
+     u_n* = a sqrt(1 + t^2),  u_s* = b sqrt(1 + t^-2),   t in (0, inf),
+   and the root is the point where both are the pure-mode inverses of ONE L:
+     R(z) = L^n(u_n*) - L^s(u_s*) = (u_n* - u_e^n)/(u_f^n - u_e^n) - (u_s* - u_e^s)/(u_f^s - u_e^s) + z = 0,
+   z = ln(u_n* u_e^s / (u_s* u_e^n)), i.e. t = e^z b u_e^n / (a u_e^s) (the two logs of
+   L^n and L^s combine into z).  R'(z) = 1 + u_n* t^2 / ((u_f^n-u_e^n)(1+t^2))
+   + u_s* / ((u_f^s-u_e^s)(1+t^2)) >= 1: R is strictly increasing, a single root, and the
+   first residual brackets it, |z - z_root| <= |R(z0)|.  Newton (bisection fallback
+   inside the bracket) costs at most one exp per iteration (none for |dz| <= 1e-3, where
+   t e^dz is a Taylor polynomial) and no inverse; |R''| <= 2 (R' - 1),
+   so the error left after a step dz is <= dz^2 and the loop stops once |dz| <= 1e-8
+   (the last step is applied to t by its Taylor series).
+   Start: the hints (un_h, us_h), the u* of the previous step, both of one L_old
+   (warm start; u_e^n, u_e^s for a cold start): t0 = b un_h / (a us_h) keeps their
+   ratio, and z0 = ln(un_h/u_e^n) - ln(us_h/u_e^s) = (us_h - u_e^s)/(u_f^s - u_e^s)
+   - (un_h - u_e^n)/(u_f^n - u_e^n) since L^n(un_h) = L^s(us_h): no transcendental in
+   the first iteration.  For similar ellipses (equal rho) t0 is the root.
+   from_n: whether L^n(u_n*) or L^s(u_s*) gives L the more accurately (the mode whose
+   L is the less sensitive to the error of z: as accurate as the reference solver).
+   Returns false if it did not converge (the caller then uses the reference solver). */
+inline bool solve_on_ellipse(double a, double b, double uen, double ues, double idn, double ids,
+                             double un_h, double us_h, double &un_s, double &us_s, bool &from_n)
+{
+  const double iK = (b * uen) / (a * ues);    // t = e^z iK
+  const double cn = uen * idn, cs = ues * ids;
+  double t = (b * un_h) / (a * us_h);
+  double z = (us_h * ids - cs) - (un_h * idn - cn);
+  if (!std::isfinite(z) || !(t > 0.0) || !std::isfinite(t)) return false;
+  double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+  bool have_t = true;    // t is e^z iK (to round-off)
+  for (int it = 0; it < 60; ++it) {
+    if (!have_t) t = std::exp(z) * iK;
+    have_t = false;
+    const double w = 1.0 + t * t, iw = 1.0 / w, sq = std::sqrt(w);
+    const double An = a * sq * idn, Bs = b * sq / t * ids;    // u_n*/(u_f^n-u_e^n), u_s*/(u_f^s-u_e^s)
+    const double R = (An - cn) - (Bs - cs) + z;
+    const double dR = 1.0 + An * (t * t * iw) + Bs * iw;
+    if (!std::isfinite(R) || !std::isfinite(dR)) return false;
+    if (it == 0) {    // R' >= 1
+      if (R > 0.0) lo = z - R; else hi = z - R;
+    }
+    if (R > 0.0) hi = z; else if (R < 0.0) lo = z;
+    const double dz = -R / dR;
+    if (std::fabs(dz) <= 1e-8) {    // error left <= dz^2 <= 1e-16: apply dz to t, done
+      const double tf = t + t * (dz + 0.5 * dz * dz), wf = 1.0 + tf * tf, sqf = std::sqrt(wf);
+      un_s = a * sqf;
+      us_s = b * sqf / tf;
+      // L from the better conditioned mode: dL = (A+1) q dz in mode n, -(B+1)(1-q) dz
+      // in mode s (q = t^2/(1+t^2), A, B as in R'); take the one of smaller weight
+      const double q = tf * tf / wf, An_f = un_s * idn, Bs_f = us_s * ids;
+      from_n = (An_f + 1.0) * q <= (Bs_f + 1.0) * (1.0 - q);
+      return std::isfinite(un_s) && std::isfinite(us_s);
+    }
+    const double zn = z + dz;
+    if (zn > lo && zn < hi) {
+      z = zn;
+      // small step: t e^dz by its Taylor polynomial (error < 2e-25 for |dz| <= 1e-3), no exp
+      if (std::fabs(dz) <= 1e-3) {
+        t *= 1.0 + dz * (1.0 + dz * (0.5 + dz * (1.0 / 6 + dz * (1.0 / 24 + dz * (1.0 / 120 + dz * (1.0 / 720))))));
+        have_t = true;
+      }
+    } else {
+      z = 0.5 * (lo + hi);
+    }
+  }
+  return false;
+}
+}    // namespace detail
+
+/* Warm solve of f(L) = 0 (a = <un>, b = |us|), from the state's cached u*: on entry
+   un_s, us_s hold u_n*(L_old), u_s*(L_old) (the state's ustar_n, ustar_s), f(L_old) > 0.
+   Returns true when the damage grows, with the new L and u_n*(L), u_s*(L) in un_s, us_s;
+   false (un_s, us_s unchanged) when it does not.  The same root as
+   softening_solve_L_reference to round-off (the unit tests pin it to 1e-12), without
+   L_old (its log) and without nested inverses:
+     pure mode (a = 0 or b = 0): closed form L = L^k(a or b), the own u* = a or b (the
+       damage grows iff it exceeds the cached one), the other u* one inverse
+       warm-started from the cached one;
+     mixed: detail::solve_on_ellipse, then L = L^n(u_n*) or L^s(u_s*), whichever is
+       the better conditioned (grows iff u_n* does, L^n being increasing); the reference
+       solver if it does not converge.
+   L is capped at -ln(kMinFreeFraction) (u* then the inverses of the cap), as there. */
+inline bool softening_solve_warm(const SofteningBondParams &p, const SofteningBondSection &g, double a,
+                                 double b, double &L, double &un_s, double &us_s)
+{
+  const double uen = g.Sn / g.kn, ues = g.Ss / g.ks;
+  const double Lmax = -std::log(kMinFreeFraction);
+  const double un_h = un_s >= uen ? un_s : uen, us_h = us_s >= ues ? us_s : ues;
+  if (b == 0.0) {    // pure mode I
+    if (!(a > un_h)) return false;
+    L = pure_mode_L(uen, p.ufn, a);
+    un_s = a;
+    us_s = pure_mode_ustar_L(ues, p.ufs, L, us_h);
+  } else if (a == 0.0) {    // pure mode II
+    if (!(b > us_h)) return false;
+    L = pure_mode_L(ues, p.ufs, b);
+    us_s = b;
+    un_s = pure_mode_ustar_L(uen, p.ufn, L, un_h);
+  } else {
+    const double idn = 1.0 / (p.ufn - uen), ids = 1.0 / (p.ufs - ues);
+    double un, us;
+    bool from_n;
+    if (detail::solve_on_ellipse(a, b, uen, ues, idn, ids, un_h, us_h, un, us, from_n)) {
+      if (!(un > un_h)) return false;
+      L = from_n ? (un - uen) * idn + std::log(un / uen) : (us - ues) * ids + std::log(us / ues);
+      un_s = un;
+      us_s = us;
+    } else {    // fallback: L_old from the cached u*
+      const double L_old = pure_mode_L(uen, p.ufn, un_h);
+      L = softening_solve_L_reference(p, g, a, b, L_old, un, us);
+      if (!(L > L_old)) return false;
+      un_s = un;
+      us_s = us;
+      return true;
+    }
+  }
+  if (L > Lmax) {
+    L = Lmax;
+    un_s = pure_mode_ustar_L(uen, p.ufn, L);
+    us_s = pure_mode_ustar_L(ues, p.ufs, L);
+  }
+  return true;
+}
+
+/* Cold solve, the interface of softening_solve_L_reference: the u* of L_old from cold
+   inverses, then softening_solve_warm.  Returns L (L_old if no growth); sets un_s,
+   us_s to u_n*(L), u_s*(L). */
+inline double softening_solve_L(const SofteningBondParams &p, const SofteningBondSection &g, double a,
+                                double b, double L_old, double &un_s, double &us_s)
+{
+  un_s = pure_mode_ustar_L(g.Sn / g.kn, p.ufn, L_old);
+  us_s = pure_mode_ustar_L(g.Ss / g.ks, p.ufs, L_old);
+  double L = L_old;
+  softening_solve_warm(p, g, a, b, L, un_s, us_s);
+  return L;
+}
+
 inline double stored_energy(const SofteningBondSection &g, const SofteningBondState &s, double un)
 {
   if (s.status == SOFT_BROKEN) return 0.0;
@@ -383,8 +547,18 @@ inline void softening_shear_force(const SofteningBondSection &g, const Softening
   axpy(-s.omD * g.ks, s.us, fs);
 }
 
+// update() options (bit flags; default 0 = everything, the reference behaviour):
+//   SOFT_OUT_EVENTS       mode_mix and energy_released only on the steps that report
+//                         an event (started_softening or broke), 0 otherwise: what the
+//                         adapter needs, without the atan2 and the stored energy of
+//                         every other step.  State and forces are bitwise the same.
+//   SOFT_SOLVE_REFERENCE  softening_solve_L_reference (cold, nested Newton) instead of
+//                         the warm-started softening_solve_L: for the tests.
+enum SofteningUpdateFlags { SOFT_OUT_EVENTS = 1, SOFT_SOLVE_REFERENCE = 2 };
+
 inline SofteningBondOutcome update(const SofteningBondParams &p, const SofteningBondSection &g,
-                                   SofteningBondState &s, const SofteningBondIncrement &inc, double dtol)
+                                   SofteningBondState &s, const SofteningBondIncrement &inc, double dtol,
+                                   int flags = 0)
 {
   SofteningBondOutcome out{};
   out.mode = FAIL_NONE;
@@ -402,10 +576,13 @@ inline SofteningBondOutcome update(const SofteningBondParams &p, const Softening
 
   // frictional element: elastic trial, radial return onto mu <-fn> (fn = kn un in compression)
   const double cap = p.mu * std::max(-g.kn * un, 0.0);
-  axpy(-g.ks, inc.dus, s.ff);
-  const double ffa = norm(s.ff);
-  if (cap == 0.0) zero(s.ff);
-  else if (ffa > cap) scale(cap / ffa, s.ff);
+  if (cap == 0.0) {
+    zero(s.ff);
+  } else {
+    axpy(-g.ks, inc.dus, s.ff);
+    const double ffa = norm(s.ff);
+    if (ffa > cap) scale(cap / ffa, s.ff);
+  }
   // slip p = us + ff/ks drives the damage (p = us when not compressed)
   double slip[3];
   copy(s.us, slip);
@@ -414,12 +591,20 @@ inline SofteningBondOutcome update(const SofteningBondParams &p, const Softening
 
   // damage: elastic fast path unless the loading function is violated
   if (s.omD > kMinFreeFraction && softening_loading(s, un, pa) > 0.0) {
-    const double L_old = -std::log(s.omD);
-    double un_s, us_s;
-    const double L = softening_solve_L(p, g, std::max(un, 0.0), pa, L_old, un_s, us_s);
-    if (L > L_old) {
-      s.omD = std::max(std::exp(-L), kMinFreeFraction);
-      s.D = -std::expm1(-L);
+    double L = 0.0, un_s = s.ustar_n, us_s = s.ustar_s;
+    bool grows;
+    if (flags & SOFT_SOLVE_REFERENCE) {
+      const double L_old = -std::log(s.omD);
+      L = softening_solve_L_reference(p, g, std::max(un, 0.0), pa, L_old, un_s, us_s);
+      grows = L > L_old;
+    } else {    // warm start from the cached u* (those of L_old)
+      grows = softening_solve_warm(p, g, std::max(un, 0.0), pa, L, un_s, us_s);
+    }
+    if (grows) {
+      const double e = std::exp(-L);
+      s.omD = std::max(e, kMinFreeFraction);
+      // D >= 1/2: 1 - e is within an ulp of -expm1(-L), without the second transcendental
+      s.D = e <= 0.5 ? 1.0 - e : -std::expm1(-L);
       s.ustar_n = un_s;
       s.ustar_s = us_s;
       if (s.status == SOFT_INTACT) {
@@ -432,9 +617,6 @@ inline SofteningBondOutcome update(const SofteningBondParams &p, const Softening
   // forces
   out.fn = softening_normal_force(g, s, un);
   softening_shear_force(g, s, out.fs);
-
-  const double qn = std::max(un, 0.0) / s.ustar_n, qs = pa / s.ustar_s;
-  out.mode_mix = std::atan2(qs, qn) * (45.0 / std::atan(1.0));
 
   const double wn = s.un_prev * un < 0.0 ? 0.5 * (fn_old * (0.0 - s.un_prev) + out.fn * un)
                                          : 0.5 * (fn_old + out.fn) * (un - s.un_prev);
@@ -451,7 +633,11 @@ inline SofteningBondOutcome update(const SofteningBondParams &p, const Softening
     zero(out.fs);
     zero(s.ff);
   }
-  out.energy_released = s.work - stored_energy(g, s, un);
+  if (!(flags & SOFT_OUT_EVENTS) || out.started_softening || out.broke) {
+    const double qn = std::max(un, 0.0) / s.ustar_n, qs = pa / s.ustar_s;
+    out.mode_mix = std::atan2(qs, qn) * (45.0 / std::atan(1.0));
+    out.energy_released = s.work - stored_energy(g, s, un);
+  }
   return out;
 }
 

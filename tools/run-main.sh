@@ -15,7 +15,9 @@
 #   --out DIR        output folder (default out/main, or out/main_full with --full)
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
-#   --vplaten V      platen velocity (m/s; default 0.005)
+#   --vplaten V      platen velocity (m/s; default 0.002, the study's)
+#   --rate adaptive|constant  loading rate (default adaptive: 10 x vplaten while the beam is
+#                    elastic, then vplaten; doc/examples.md "Adaptive loading rate")
 #   --size D1|D2|D3  beam (default D1)     --material M02|C05|C10|C20 (default C10)
 #   --bond parallel|softening (default parallel)   --seed N (default 1)   --np N (default 2)
 #   --skip-build     do not run tools/build.sh (use the lmp already built)
@@ -23,7 +25,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.005; size=D1; material=C10; bond=parallel
+out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.002; rate=adaptive; size=D1; material=C10; bond=parallel
 seed=1; np=2; build=1; extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -32,6 +34,7 @@ while [ $# -gt 0 ]; do
     --rmin) rmin=$2; shift 2 ;;
     --rmax) rmax=$2; shift 2 ;;
     --vplaten) vplaten=$2; shift 2 ;;
+    --rate) rate=$2; shift 2 ;;
     --size) size=$2; shift 2 ;;
     --material) material=$2; shift 2 ;;
     --bond) bond=$2; shift 2 ;;
@@ -39,7 +42,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -74,7 +77,7 @@ rc=0
 $PY -m cdem.run --np "$np" --log "$out/log.lammps" --stdout "$out/stdout.txt" \
     --command-file "$out/command.txt" --progress "[main] " examples/beam/in.beam -- \
     -var root "$root" -var data "$spec" -var material "$material" -var bond "$bond" \
-    -var vplaten "$vplaten" -var outdir "$out" "${extra[@]}" || rc=$?
+    -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" "${extra[@]}" || rc=$?
 grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null > "$out/qs_warnings.txt" || true
 if [ $rc != 0 ]; then
   echo "[main] LAMMPS failed: see $out/log.lammps and $out/stdout.txt" >&2
@@ -97,7 +100,7 @@ fmt() { awk -v x="$1" -v s="$2" -v f="$3" 'BEGIN { printf f, x * s }'; }
 nwarn=$(wc -l < "$out/qs_warnings.txt" 2>/dev/null || echo 0)
 cat <<EOF
 
-[main] done: $size $material ($bond), $natoms particles, radii $rmin-$rmax m, platen $vplaten m/s
+[main] done: $size $material ($bond), $natoms particles, radii $rmin-$rmax m, platen $vplaten m/s ($rate rate)
        LAMMPS wall time $((t_end_run - t_run)) s, total $((t_end - t_start)) s
        peak load P_max        = $(fmt "$(val P_max)" 1e-3 %.3f) kN  (platen peak $(fmt "$(val P0_max)" 1e-3 %.3f) kN + RILEM self-weight term $(fmt "$(val selfweight_correction)" 1 %.1f) N; b = 0.1 m)
        nominal strength       = $(fmt "$(val sigma_N_MPa)" 1 %.3f) MPa  (sigma_N = 3 P_max S / (2 b (D - a0)^2))

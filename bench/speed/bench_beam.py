@@ -9,7 +9,7 @@ binary and a checkout whose examples/ it runs), optionally with extra -var pairs
 a second colon: NAME=LMP:ROOT:var=value,var=value.
 
   /usr/bin/python3 bench/speed/bench_beam.py --data out/speed/D1_fine \\
-      --case before=/tmp/lmp_old:/tmp/old_checkout --case after=build:. --np 1 2
+      --case before=OLD_BUILD/lmp:OLD_CHECKOUT --case after=build:. --np 1 2
 
 "build" as LMP means the project's lmp (cdem.run.find_lmp).  Writes --csv (one row per
 run) and prints a table of the minimum over the rounds.  A benchmark, not a test.

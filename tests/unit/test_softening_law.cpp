@@ -9,7 +9,9 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <vector>
 
 using namespace cdem;
@@ -859,4 +861,250 @@ TEST(SofteningLaw, DuctileLimitStable)
   EXPECT_LT(t.s.D, 1.0);
   std::printf("[measured] ductile compression-shear: peak %.12g N, curve err %.3g, end %.12g N, 1-D = %.3g\n", peak,
               max_curve, norm(t.o.fs), 1.0 - t.s.D);
+}
+
+/* ---------------------------------------------------------------- fast paths vs reference */
+
+namespace {
+
+double rel(double x, double ref) { return std::fabs(x - ref) / std::max(std::fabs(ref), 1e-300); }
+
+// a random set of per-contact values: u_e 1e-8..1e-5 m, rho = u_f/u_e per mode (independent),
+// rho - 1 in [10^lo_rho, 10^3]
+SofteningBondParams random_params(std::mt19937_64 &rng, double lo_rho = -2.0)
+{
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double kn = std::pow(10.0, 8 + 3 * U(rng)), ks = kn * std::pow(10.0, -1 + 1.5 * U(rng));
+  const double uen = std::pow(10.0, -8 + 3 * U(rng)), ues = uen * std::pow(10.0, -1 + 2 * U(rng));
+  const double rhon = 1.0 + std::pow(10.0, lo_rho + (3 - lo_rho) * U(rng));
+  const double rhos = 1.0 + std::pow(10.0, lo_rho + (3 - lo_rho) * U(rng));
+  return {SOFT_STIFFNESS, kn, ks, kn * uen, ks * ues, rhon * uen, rhos * ues, 0.5 * U(rng)};
+}
+
+// ground truth of rule (3) in long double, by Newton from a double solution L0 (u* likewise):
+// the root L and its condition number K = (A+1)(B+1) / ((1-q)(B+1) + q(A+1)), A = u_n*/(u_f^n-u_e^n),
+// B = u_s*/(u_f^s-u_e^s), 1-q = (a/u_n*)^2, q = (b/u_s*)^2: a relative error e of f moves L by ~ e K / 2,
+// so that eps K is what any double solver can reach
+long double L_of_ld(long double ue, long double uf, long double u) { return (u - ue) / (uf - ue) + std::log(u / ue); }
+long double ustar_ld(long double ue, long double uf, long double L)
+{
+  long double u = pure_mode_ustar_L((double) ue, (double) uf, (double) L);
+  for (int i = 0; i < 4; i++) u -= (L_of_ld(ue, uf, u) - L) / (1.0L / (uf - ue) + 1.0L / u);
+  return u;
+}
+long double solve_ld(const SofteningBondSection &g, const SofteningBondParams &p, double a, double b, double L0,
+                     double &K)
+{
+  const long double uen = (long double) g.Sn / g.kn, ues = (long double) g.Ss / g.ks;
+  const long double dn = p.ufn - uen, ds = p.ufs - ues;
+  long double L = L0, un = 0, us = 0;
+  for (int i = 0; i < 5; i++) {
+    un = ustar_ld(uen, p.ufn, L);
+    us = ustar_ld(ues, p.ufs, L);
+    const long double qa = (a / un) * (a / un), qb = (b / us) * (b / us);
+    const long double G = qa + qb - 1.0L, dG = -2.0L * (qa / (un / dn + 1.0L) + qb / (us / ds + 1.0L));
+    L -= G / dG;
+  }
+  const double A = (double) (un / dn), B = (double) (us / ds), q = (double) ((b / us) * (b / us));
+  K = (A + 1) * (B + 1) / ((1 - q) * (B + 1) + q * (A + 1));
+  return L;
+}
+
+// one random state before a softening step: L_old (0 in 10 %, else 1e-6 .. 27.6 = -ln 1e-12),
+// its u*, and a load (a, b) beyond the ellipse by a factor 1+1e-8 .. 3 in a direction th
+// (pure modes I and II and nearly pure mode I, th < 1e-9, in 5 % each)
+struct RandomStep {
+  double L_old, un_o, us_o, th, a, b;
+  RandomStep(std::mt19937_64 &rng, const SofteningBondParams &p, const SofteningBondSection &g)
+  {
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    L_old = U(rng) < 0.1 ? 0.0 : std::pow(10.0, -6 + 7.44 * U(rng));
+    un_o = pure_mode_ustar_L(g.Sn / g.kn, p.ufn, L_old);
+    us_o = pure_mode_ustar_L(g.Ss / g.ks, p.ufs, L_old);
+    const double c = U(rng), qd = 2 * std::atan(1.0);
+    th = c < 0.05 ? 0.0 : c < 0.1 ? qd : c < 0.15 ? 1e-9 * U(rng) : qd * U(rng);
+    const double f = 1.0 + std::pow(10.0, -8 + 8.3 * U(rng));
+    a = f * un_o * std::cos(th);
+    b = th == 0.0 ? 0.0 : f * us_o * std::sin(th);
+  }
+};
+
+}    // namespace
+
+// softening_solve_warm (from the u* of L_old, as update() calls it) equals the cold
+// softening_solve_L and the reference solver softening_solve_L_reference to round-off, over
+// random parameter sets (rho - 1 of each mode 1e-4 .. 1e3), damage levels and load
+// directions, pure and nearly pure modes included: u_n*, u_s* within 1e-12 relative (sets
+// with rho - 1 >= 1e-2), L within 1e-13 L + 16 eps K of a long-double solution, K the
+// condition number of the root (the reference solver: up to ~200 eps K; near the onset,
+// and for brittle sets, L is known to ~1e-16 absolute / (rho - 1) only).  The new u* lie on
+// the ellipse through (a, b) (1e-12) unless L is capped.
+TEST(SofteningLaw, WarmSolveEqualsColdAndReference)
+{
+  std::mt19937_64 rng(20261215);
+  const double Lmax = -std::log(kMinFreeFraction), eps = std::numeric_limits<double>::epsilon();
+  double max_u = 0.0, max_cold = 0.0, max_surf = 0.0, max_new = 0.0, max_ref = 0.0, max_rel = 0.0;
+  int n_pure = 0, n_cap = 0, n = 0;
+  for (int k = 0; k < 24000; k++) {
+    const bool brittle = k >= 20000;
+    const SofteningBondParams p = random_params(rng, brittle ? -4.0 : -2.0);
+    const SofteningBondSection g = section_of(p);
+    const RandomStep r(rng, p, g);
+    n_pure += r.a == 0.0 || r.b == 0.0;
+    double unr, usr;
+    const double Lr = softening_solve_L_reference(p, g, r.a, r.b, r.L_old, unr, usr);
+    double L = r.L_old, un = r.un_o, us = r.us_o;
+    ASSERT_TRUE(softening_solve_warm(p, g, r.a, r.b, L, un, us)) << k;
+    double unc, usc;
+    const double Lc = softening_solve_L(p, g, r.a, r.b, r.L_old, unc, usc);
+    max_cold = std::max({max_cold, rel(unc, un), rel(usc, us), rel(Lc, L)});
+    EXPECT_LE(rel(unc, un), 1e-12) << k;
+    EXPECT_LE(rel(usc, us), 1e-12) << k;
+    EXPECT_LE(rel(Lc, L), 1e-12) << k;
+    if (!brittle) {
+      max_u = std::max({max_u, rel(un, unr), rel(us, usr)});
+      EXPECT_LE(rel(un, unr), 1e-12) << k << " th " << r.th << " L_old " << r.L_old;
+      EXPECT_LE(rel(us, usr), 1e-12) << k << " th " << r.th << " L_old " << r.L_old;
+    }
+    if (L == Lmax || Lr == Lmax) { n_cap++; continue; }
+    double K;
+    const long double Le = solve_ld(g, p, r.a, r.b, Lr, K);
+    const double en = (double) std::fabs(L - Le), er = (double) std::fabs(Lr - Le);
+    max_new = std::max(max_new, en / (eps * K));
+    max_ref = std::max(max_ref, er / (eps * K));
+    max_rel = std::max(max_rel, rel(L, Lr));
+    EXPECT_LE(en, 1e-13 * L + 16.0 * eps * K) << k << " L " << L << " ref " << Lr << " exact " << (double) Le;
+    const double q = (r.a / un) * (r.a / un) + (r.b / us) * (r.b / us) - 1.0;
+    max_surf = std::max(max_surf, std::fabs(q));
+    EXPECT_LE(std::fabs(q), 1e-12) << k;
+    n++;
+  }
+  std::printf("[measured] warm vs reference solve, 24000 random states (%d pure, %d capped): max rel diff u* %.3g; "
+              "L: |err| / (eps K) warm %.3g, reference %.3g (max rel diff warm - ref %.3g); cold vs warm %.3g; "
+              "|f| at the new u* %.3g\n", n_pure, n_cap, max_u, max_new, max_ref, max_rel, max_cold, max_surf);
+}
+
+// The warm-started pure-mode inverse equals the cold one within 1e-13 relative, from any
+// hint below the root (and falls back to the cold start from a hint above it).
+TEST(SofteningLaw, WarmInverseEqualsCold)
+{
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double max_err = 0.0;
+  for (int k = 0; k < 20000; k++) {
+    const double ue = 1e-7, uf = ue * (1.0 + std::pow(10.0, -4 + 7 * U(rng)));
+    const double L = std::pow(10.0, -8 + 9.5 * U(rng));
+    const double cold = pure_mode_ustar_L(ue, uf, L);
+    // hints: the u* of a smaller L (as in update()), or above the root
+    const double Lh = U(rng) < 0.8 ? L * U(rng) : L * (1.0 + U(rng));
+    const double warm = pure_mode_ustar_L(ue, uf, L, pure_mode_ustar_L(ue, uf, Lh));
+    max_err = std::max(max_err, rel(warm, cold));
+    EXPECT_LE(rel(warm, cold), 1e-13) << "rho " << uf / ue << " L " << L << " Lh " << Lh;
+  }
+  std::printf("[measured] warm vs cold inverse: max rel err %.3g\n", max_err);
+}
+
+namespace {
+
+// update() along one path with the three option sets: default (reference outputs, warm solve),
+// SOFT_OUT_EVENTS (the adapter's), SOFT_SOLVE_REFERENCE (the nested cold solve)
+struct TriRun {
+  const SofteningBondParams p;
+  const SofteningBondSection g;
+  SofteningBondState s0, s1, s2;
+  double max_D = 0.0, max_u = 0.0, max_f = 0.0, max_w = 0.0;    // fast vs reference, relative
+  int steps = 0, events = 0, n_soft = 0;
+  bool events_bitwise = true, same_events = true;
+  explicit TriRun(const SofteningBondParams &p_) : p(p_), g(section_of(p_))
+  {
+    init_state(p, g, s0);
+    s1 = s0;
+    s2 = s0;
+  }
+  bool step(double un, double d0, double d1, double d2)
+  {
+    if (s0.status == SOFT_BROKEN) return false;
+    const SofteningBondIncrement inc{un, {d0, d1, d2}};
+    const SofteningBondOutcome o0 = update(p, g, s0, inc, kDtol);
+    const SofteningBondOutcome o1 = update(p, g, s1, inc, kDtol, SOFT_OUT_EVENTS);
+    const SofteningBondOutcome o2 = update(p, g, s2, inc, kDtol, SOFT_SOLVE_REFERENCE);
+    steps++;
+    // SOFT_OUT_EVENTS: bitwise the same state and forces; mix and energy on events
+    bool bit = std::memcmp(&s0, &s1, sizeof s0) == 0 && o0.fn == o1.fn && o0.broke == o1.broke &&
+               o0.started_softening == o1.started_softening && o0.removed == o1.removed && o0.mode == o1.mode;
+    for (int d = 0; d < 3; d++) bit = bit && o0.fs[d] == o1.fs[d];
+    if (o0.started_softening || o0.broke) {
+      events++;
+      bit = bit && o0.mode_mix == o1.mode_mix && o0.energy_released == o1.energy_released;
+    } else {
+      bit = bit && o1.mode_mix == 0.0 && o1.energy_released == 0.0;
+    }
+    events_bitwise = events_bitwise && bit;
+    same_events = same_events && o0.started_softening == o2.started_softening && o0.broke == o2.broke;
+    n_soft += s0.D > 0.0;
+    // warm solve vs reference solve
+    max_D = std::max({max_D, std::fabs(s0.D - s2.D) / std::max(s2.D, 1e-3), rel(s0.omD, s2.omD)});
+    max_u = std::max({max_u, rel(s0.ustar_n, s2.ustar_n), rel(s0.ustar_s, s2.ustar_s)});
+    const double fscale = std::max({std::fabs(o2.fn), norm(o2.fs), 1e-300});
+    max_f = std::max(max_f, std::fabs(o0.fn - o2.fn) / fscale);
+    for (int d = 0; d < 3; d++) max_f = std::max(max_f, std::fabs(o0.fs[d] - o2.fs[d]) / fscale);
+    max_w = std::max(max_w, std::fabs(s0.work - s2.work) / std::max(std::fabs(s2.work), 1e-300));
+    return !o0.broke;
+  }
+  void expect(const char *what) const
+  {
+    EXPECT_TRUE(events_bitwise) << what;
+    EXPECT_TRUE(same_events) << what;
+    EXPECT_LE(max_D, 1e-12) << what;
+    EXPECT_LE(max_u, 1e-12) << what;
+    EXPECT_LE(max_f, 1e-12) << what;
+    EXPECT_LE(max_w, 1e-12) << what;
+    std::printf("[measured] %s: %d steps (%d softening, %d events), fast vs reference: D %.3g, u* %.3g, "
+                "forces %.3g, work %.3g\n", what, steps, n_soft, events, max_D, max_u, max_f, max_w);
+  }
+};
+
+}    // namespace
+
+// Along loading paths (proportional tension-shear at several angles, with unequal rho; a
+// rotating shear direction; unloading/reloading; compression-shear with a varying N; pure
+// modes), the adapter's options and the warm solver reproduce the reference path: with
+// SOFT_OUT_EVENTS the state and forces are bitwise those of the full outputs on every step
+// (elastic steps included) and mode_mix, energy_released on the event steps; the warm solve
+// gives D, u*, forces and work within 1e-12 relative of the nested cold solve, the same events.
+TEST(SofteningLaw, FastPathsEqualReferenceAlongPaths)
+{
+  SofteningBondParams ps = study();
+  SofteningBondParams pu = study();
+  pu.ufs = 3e-6;    // not similar: rho_s = 6, rho_n = 2
+  for (const SofteningBondParams *pp : {&ps, &pu}) {
+    for (double th : {0.0, 10.0, 45.0, 80.0, 90.0}) {
+      TriRun t(*pp);
+      const double c = std::cos(th * std::atan(1.0) / 45.0), sn = std::sin(th * std::atan(1.0) / 45.0);
+      for (int i = 1; i <= 200000 && t.step(i * 2e-9 * c, 0.0, 2e-9 * sn, 0.0); i++) {}
+      t.expect(pp == &ps ? "tension-shear, similar" : "tension-shear, not similar");
+    }
+  }
+  {    // rotating shear direction, opening with unloading and reloading cycles
+    TriRun t(pu);
+    for (int i = 1; i <= 200000; i++) {
+      const double ph = 1e-3 * i, amp = 1.0 + 0.5 * std::sin(3e-3 * i);
+      if (!t.step(amp * 1e-9 * i * 0.5, 1e-9 * std::cos(ph), 1e-9 * std::sin(ph), 0.0)) break;
+    }
+    t.expect("rotating shear, unload/reload");
+  }
+  {    // compression-shear with a varying N, then release into tension
+    TriRun t(pu);
+    for (int i = 1; i <= 20000; i++) {
+      const double un = i < 15000 ? -1e-7 * (1.0 + 0.5 * std::sin(1e-3 * i)) : 1e-10 * (i - 15000);
+      if (!t.step(un, 2e-10 * (i % 4000 < 3000 ? 1.0 : -1.0), 0.0, 1e-10)) break;
+    }
+    t.expect("compression-shear, varying N, release");
+  }
+  {    // elastic only: below the ellipse, back and forth
+    TriRun t(ps);
+    for (int i = 1; i <= 10000; i++) t.step(2e-7 * std::sin(1e-3 * i), 1e-10 * std::cos(2e-3 * i), 0.0, 0.0);
+    EXPECT_EQ(t.n_soft, 0);
+    t.expect("elastic");
+  }
 }
