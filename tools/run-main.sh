@@ -16,7 +16,7 @@
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --vplaten V      platen velocity (m/s; default 0.002, the study's)
-#   --rate adaptive|constant  loading rate (default adaptive: 10 x vplaten while the beam is
+#   --rate adaptive|constant  loading rate (default adaptive: 5 x vplaten while the beam is
 #                    elastic, then vplaten; doc/examples.md "Adaptive loading rate")
 #   --size D1|D2|D3  beam (default D1)     --material M02|C05|C10|C20 (default C10)
 #   --bond parallel|softening (default parallel)   --seed N (default 1)   --np N (default 2)

@@ -2,8 +2,8 @@
 tpb_adaptive.lmp).
 
 Stated behaviour: the platen starts at vfast; once the tangent stiffness has fallen below
-kfrac x its largest value on two checks in a row it slows down linearly to vplaten over
-tdecel and stays there.  On an elastic specimen (strengths 1e12 Pa: no bond can fail) an
+kfrac x its largest value on two checks in a row (or at the first bond failure, or once the
+force exceeds ffrac x P_exp) it slows down linearly to vplaten over tdecel and stays there.  On an elastic specimen (strengths 1e12 Pa: no bond can fail) an
 adaptive run reaches the same state as a constant-rate run: the force at the same platen
 displacement agrees within 2 % of the final force over the loaded part of the curve (at
 vfast = 10 vplaten the force oscillates by about 1.5 % about the constant-rate curve), and
@@ -55,8 +55,9 @@ class AdaptiveRate(ct.LammpsTestCase):
 
     def test_elastic_adaptive_reaches_constant_state(self):
         cst, _ = self.run_prism("constant")
-        ada, log = self.run_prism("adaptive", rate="adaptive", vfast=VFAST)
-        self.assertNotIn("adaptive rate: tangent stiffness", log)    # elastic: no switch
+        # ffrac 0: no switch by the force level; elastic: no stiffness drop, no failure
+        ada, log = self.run_prism("adaptive", rate="adaptive", vfast=VFAST, ffrac=0)
+        self.assertNotIn("adaptive rate: switch", log)
         dc, fc = averaged(cst)
         da, fa = averaged(ada)
         self.assertLess(len(da), len(dc) / 4)    # far fewer steps (rows every nout steps)
@@ -72,9 +73,9 @@ class AdaptiveRate(ct.LammpsTestCase):
         # deceleration (1e-4 s) and a longer travel leave 1e-2 s at vplaten
         ada, log = self.run_prism("switch", rate="adaptive", vfast=VFAST, kfrac=0.99999,
                                   tdecel=1e-4, dmax=3e-5)
-        m = re.search(r"adaptive rate: tangent stiffness .* at step (\d+) .* over ([0-9.eE+-]+) s", log)
+        m = re.search(r"adaptive rate: switch \((\S+)\) at step (\d+) .* over ([0-9.eE+-]+) s", log)
         self.assertIsNotNone(m, "the switch is reported")
-        tdecel = float(m.group(2))
+        tdecel = float(m.group(3))
         t, d, f = curve(ada)
         v = np.diff(d) / np.diff(t)
         tm = 0.5 * (t[1:] + t[:-1])
@@ -84,7 +85,7 @@ class AdaptiveRate(ct.LammpsTestCase):
         self.assertTrue(np.all(np.abs(np.diff(d)) <= VFAST * np.diff(t) * (1 + 1e-6)), "continuous")
         # after the switch: non-increasing, and vplaten once tdecel has passed
         step = np.loadtxt(os.path.join(ada, "curve.txt"), comments="#")[:, 0]
-        sstep = int(m.group(1))
+        sstep = int(m.group(2))
         after = step[1:] > sstep
         # (velocities from disp differences printed to 10 digits: 1e-6 relative)
         self.assertTrue(np.all(np.diff(v[after]) <= 1e-6 * VFAST), "no acceleration after the switch")

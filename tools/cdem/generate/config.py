@@ -12,7 +12,7 @@ alone is the model out-of-plane thickness t of the bond styles).
 import math
 import os
 from dataclasses import dataclass, fields
-from typing import Optional
+from typing import Optional, Union
 
 from ..errors import InputError
 
@@ -58,6 +58,14 @@ class GeneratorConfig:
     layout: Optional[str] = None
     aggregates_avoid_notch: bool = False
     agg_clearance: Optional[float] = None
+    # multi-resolution beams (multires.py): fine radii rmin-rmax in an x-band of width `band`
+    # around the notch ("auto": multires.default_band_width), coarse_rmin-coarse_rmax outside
+    # (default 4x the fine radii), radii graded linearly over band_transition (default
+    # 10 (coarse_rmax - rmax))
+    band: Optional[Union[str, float]] = None
+    band_transition: Optional[float] = None
+    coarse_rmin: Optional[float] = None
+    coarse_rmax: Optional[float] = None
     # specimen kind options (KINDS; None where the kind has no such option)
     size: Optional[str] = None
     depth: Optional[float] = None
@@ -132,6 +140,24 @@ class GeneratorConfig:
                 raise InputError(f"--{k.replace('_', '-')} {v:g}: must be > 0")
         if self.layout and not os.path.isfile(self.layout):
             raise InputError(f"--layout {self.layout}: no such file")
+        if isinstance(self.band, str) and self.band not in ("auto", "off"):
+            try:
+                self.band = float(self.band)
+            except ValueError:
+                raise InputError(f"--band {self.band}: a width in m, 'auto' or 'off'") from None
+        if self.band == "off":
+            self.band = None
+        if self.band is not None:
+            if self.band != "auto" and not (math.isfinite(self.band) and self.band > 0):
+                raise InputError(f"--band {self.band:g}: must be > 0 (m), 'auto' or 'off'")
+            if self.count is not None:
+                raise InputError("--band and --count: a multi-resolution specimen fills --phi")
+        elif any(v is not None for v in (self.band_transition, self.coarse_rmin, self.coarse_rmax)):
+            raise InputError("--band-transition/--coarse-rmin/--coarse-rmax need --band")
+        for k in ("coarse_rmin", "coarse_rmax"):
+            v = getattr(self, k)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise InputError(f"--{k.replace('_', '-')} {v:g}: must be a finite number > 0")
         r = self.notch_depth_ratio
         if r is not None and not 0 <= r < 1:
             raise InputError(f"--notch-depth-ratio {r:g}: must be in [0, 1)")

@@ -131,6 +131,42 @@ def draw_radii(rng, volume, dim, rmin, rmax, phi, dist="number", count=None):
     return r[:n].copy()
 
 
+# ------------------------------------------------------------------- pair search
+def grouped_pairs(x, r, extra, split, ratio=1.5):
+    """Candidate pairs (i < j) containing every pair with |x_i - x_j| < r_i + r_j + extra, for
+    strongly polydisperse radii (multi-resolution specimens): the particles are grouped by
+    radius (r <= split, then geometric bins of `ratio`) and each pair of groups is searched
+    with its own cut-off R_a + R_b + extra, so the fine particles do not pay for the cut-off
+    of the coarse ones.  x (N, dim); returns (ii, jj)."""
+    bounds = [float(split)]
+    rmax = float(r.max())
+    while bounds[-1] < rmax * (1.0 - 1e-12):
+        bounds.append(bounds[-1] * ratio)
+    g = np.searchsorted(np.array(bounds), r, side="left")
+    idx = [np.flatnonzero(g == k) for k in range(len(bounds))]
+    idx = [ix for ix in idx if ix.size]
+    trees = [cKDTree(x[ix]) for ix in idx]
+    R = [float(r[ix].max()) for ix in idx]
+    out_i, out_j = [], []
+    for a in range(len(idx)):
+        for b in range(a, len(idx)):
+            cut = R[a] + R[b] + extra
+            if a == b:
+                p = trees[a].query_pairs(cut, output_type="ndarray")
+                if p.size:
+                    out_i.append(idx[a][p[:, 0]])
+                    out_j.append(idx[a][p[:, 1]])
+            else:
+                m = trees[a].sparse_distance_matrix(trees[b], cut, output_type="ndarray")
+                if m.size:
+                    out_i.append(idx[a][m["i"]])
+                    out_j.append(idx[b][m["j"]])
+    if not out_i:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    i, j = np.concatenate(out_i), np.concatenate(out_j)
+    return np.minimum(i, j).astype(np.int64), np.maximum(i, j).astype(np.int64)
+
+
 # ---------------------------------------------------------------------- packer
 class PackResult:
     def __init__(self, x, r, info):
@@ -171,22 +207,37 @@ def initial_positions(outline, r, rng, mode="jitter"):
 
 def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
          max_iter=20000, dt0=0.1, dtmax=0.5, init="jitter", check_every=200, stall_ratio=0.85,
-         del_frac=0.002, max_del_frac=0.05, log=None, log_every=500):
+         del_frac=0.002, max_del_frac=0.05, log=None, log_every=500, x0=None, length_unit=None):
     """Pack particles of the given radii inside `outline`.
 
+    x0: initial centres (N, dim) in metres instead of the jittered start (multi-resolution
+    specimens); length_unit: the length unit of the relaxation (default the largest radius;
+    a multi-resolution specimen uses its fine rmax, so that the Verlet skin is fine-scaled
+    and the pair search is grouped by radius, grouped_pairs).
     Lengths are made dimensionless with rmax inside; returns PackResult with
     x (N, dim) and the final radii r (N,), plus an info dict (iterations,
     rebuilds, overlaps before/after the final shrink, timing).
     """
     t0 = time.time()
     dim = outline.dim
-    L = float(radii.max())
+    L = float(length_unit if length_unit else radii.max())
     rmin = float(radii.min())
     r_full = radii / L
     N = r_full.size
     scaled = outline.scaled(1.0 / L)
+    poly = bool(r_full.max() > 1.0 + 1e-12)       # radii beyond the length unit: grouped search
 
-    x = np.ascontiguousarray(initial_positions(scaled, r_full * s0, rng, init).T)  # (dim, N)
+    def candidates(xt, rr):
+        if poly:
+            return grouped_pairs(xt, rr, skin, 1.0)
+        p = cKDTree(xt, balanced_tree=False, compact_nodes=False).query_pairs(
+            2.0 + skin, output_type="ndarray")
+        return p[:, 0], p[:, 1]
+
+    if x0 is not None:
+        x = np.ascontiguousarray(np.asarray(x0, dtype=float).T / L)
+    else:
+        x = np.ascontiguousarray(initial_positions(scaled, r_full * s0, rng, init).T)  # (dim, N)
     v = np.zeros_like(x)
     r = r_full * (s0 if grow > 0 else 1.0)
 
@@ -230,11 +281,10 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
             v = v[:, perm]
             r_full = r_full[perm]
             r = r[perm]
-            tree = cKDTree(x.T, balanced_tree=False, compact_nodes=False)
-            pairs = tree.query_pairs(2.0 + skin, output_type="ndarray")
-            ii = np.ascontiguousarray(pairs[:, 0])
-            jj = np.ascontiguousarray(pairs[:, 1])
-            del pairs, tree
+            pi_, pj_ = candidates(x.T, r_full)
+            ii = np.ascontiguousarray(pi_)
+            jj = np.ascontiguousarray(pj_)
+            del pi_, pj_
             d2 = np.zeros(ii.size)
             for k in range(dim):
                 dk = np.take(x[k], jj)
@@ -354,9 +404,11 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
     # largest overlap (pairs and walls), with a small relative margin
     r = r_full.copy()
     xt = x.T.copy()
-    tree = cKDTree(xt)
-    pairs = tree.query_pairs(2.0 + skin, output_type="ndarray")
-    i2, j2 = pairs[:, 0], pairs[:, 1]
+    if poly:
+        i2, j2 = grouped_pairs(xt, r, skin, 1.0)
+    else:
+        pairs = cKDTree(xt).query_pairs(2.0 + skin, output_type="ndarray")
+        i2, j2 = pairs[:, 0], pairs[:, 1]
     d2 = np.linalg.norm(xt[j2] - xt[i2], axis=1)
     ovp = r[i2] + r[j2] - d2
     pos = ovp > 0

@@ -24,6 +24,7 @@ from scipy.spatial import cKDTree
 from . import aggregates as ga
 from . import bonds as gb
 from . import files as gio
+from . import multires as gm
 from ..errors import InputError
 from .geometry import Box
 from .pack import draw_radii, morton_order, pack
@@ -48,16 +49,27 @@ def generate(cfg, log=None):
     if log:
         log(f"specimen {spec.kind}: {spec.geom}")
 
+    grading = make_grading(cfg)
+    band = gm.make_band(cfg, spec, grading) if cfg.band is not None else None
+    rmax_all = band.rmax_c if band is not None else rmax     # largest radius of the specimen
+    split = rmax * (1.0 + 1e-9) if band is not None else None  # radius-grouped pair searches
+
     # ---- packing in the outline itself
     t = time.time()
-    r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)   # the final shrink stays above rmin
-    radii = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist,
-                       count=cfg.count)
+    if band is None:
+        r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)   # the final shrink stays above rmin
+        radii = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist,
+                           count=cfg.count)
+        x0 = None
+    else:
+        x0, radii = gm.initial_state(rng, out, band, cfg.phi, cfg.ovl_tol, cfg.radius_dist)
     if log:
         tgt = f"count {cfg.count}" if cfg.count else f"target phi {cfg.phi}"
         log(f"packing {radii.size} particles ({cfg.radius_dist}-uniform radii), {tgt}")
+        if band is not None:
+            log(f"  multi-resolution: {band.describe()}")
     res = pack(out, radii, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
-               log_every=250)
+               log_every=250, x0=x0, length_unit=rmax if band is not None else None)
     x, r = res.x, res.r
     T["pack"] = time.time() - t
     if r.min() < rmin * (1.0 - 1e-9):
@@ -76,7 +88,6 @@ def generate(cfg, log=None):
 
     # ---- aggregates
     t = time.time()
-    grading = make_grading(cfg)
     agg_c = np.zeros((0, dim))
     agg_r = np.zeros(0)
     agg_cls = np.zeros(0, dtype=np.int64)
@@ -142,7 +153,9 @@ def generate(cfg, log=None):
     # ---- bonds
     t = time.time()
     gap_tol = cfg.gap_tol * rmin
-    bonds, gaps = gb.find_bonds(tree, x, r, gap_tol)
+    if band is not None:       # the tolerance follows the local radius scale (rmin in the band)
+        gap_tol = cfg.gap_tol * band.limits(x)[0]
+    bonds, gaps = gb.find_bonds(tree, x, r, gap_tol, split)
     pp = (plate[bonds[:, 0]] > 0) & (plate[bonds[:, 1]] > 0)   # no bonds inside a plate
     bonds, gaps = bonds[~pp], gaps[~pp]
     # floaters: particles without any bond (rattlers in the pores of the packing)
@@ -181,7 +194,14 @@ def generate(cfg, log=None):
     t = time.time()
     tree = cKDTree(x)
     st = statistics(cfg, spec, x, r, bonds, btype, gaps, typ, owner, agg_c, agg_r, agg_report,
-                    grading, tree, rmin)
+                    grading, tree, rmin, split)
+    if band is not None:
+        viol = gm.violations(band, x, r)
+        st["multires"] = dict(band.describe(), zones=gm.zone_stats(band, x, r, owner, bonds, dim),
+                              violations=viol)
+        if any(viol.values()):
+            print(f"generate: WARNING: multi-resolution zones: {viol} (the relaxation moved "
+                  "particles farther than the pad)", file=sys.stderr)
     st["pack"] = res.info
     st["notch_deleted"] = n_notch
     st["aggregates_cut_by_notch"] = n_agg_cut
@@ -198,7 +218,7 @@ def generate(cfg, log=None):
     T["total_before_write"] = time.time() - t_all
     return dict(spec=spec, x=x, r=r, typ=typ, mol=mol, bonds=bonds, btype=btype, stats=st,
                 geom=geom, agg_c=agg_c, agg_r=agg_r, agg_cls=agg_cls, grading=grading,
-                timings=T, clearance=clearance)
+                timings=T, clearance=clearance, band=band, rmax_all=rmax_all)
 
 
 def cmod_points(x, r, spec, rmin):
@@ -220,7 +240,7 @@ def _vol(r, dim):
 
 
 def statistics(cfg, spec, x, r, bonds, btype, gaps, typ, owner, agg_c, agg_r, agg_report, grading,
-               tree, rmin):
+               tree, rmin, split=None):
     dim = x.shape[1]
     out = spec.outline
     vp = _vol(r, dim)
@@ -257,11 +277,11 @@ def statistics(cfg, spec, x, r, bonds, btype, gaps, typ, owner, agg_c, agg_r, ag
     st["bond_gap"] = {"min": float(gaps.min()) if gaps.size else None,
                       "max": float(gaps.max()) if gaps.size else None,
                       "mean": float(gaps.mean()) if gaps.size else None}
-    st["max_overlap"] = gb.max_overlap(tree, x, r)
-    cst = gb.contact_stats(tree, x, r, typ != gb.ATOM_PLATE)
+    st["max_overlap"] = gb.max_overlap(tree, x, r, split)
+    cst = gb.contact_stats(tree, x, r, typ != gb.ATOM_PLATE, split)
     st["contacts"] = cst
     st["locked_in_mean_stress_over_Estar"] = gb.locked_in_mean_stress(
-        tree, x, r, spec.net_volume, dim)
+        tree, x, r, spec.net_volume, dim, split)
     st["max_overlap_over_rmin"] = st["max_overlap"] / rmin
     st["max_wall_overlap"] = float((r - out.depth(x)).max())
     # aggregates
@@ -293,13 +313,14 @@ def write_outputs(cfg, g, prefix, log=None):
     dim = x.shape[1]
     lo, hi = spec.outline.bbox
     W, H = hi[0] - lo[0], hi[1] - lo[1]
-    mx = max(0.05 * W, 10.0 * cfg.rmax)
+    rmax = g.get("rmax_all", cfg.rmax)      # the coarse rmax of a multi-resolution specimen
+    mx = max(0.05 * W, 10.0 * rmax)
     my = 0.2 * H
     box = [(lo[0] - mx, hi[0] + mx), (lo[1] - my, hi[1] + my)]
     if dim == 2:
-        box.append((-2.0 * cfg.rmax, 2.0 * cfg.rmax))
+        box.append((-2.0 * rmax, 2.0 * rmax))
     else:
-        mz = max(0.05 * (hi[2] - lo[2]), 4.0 * cfg.rmax)
+        mz = max(0.05 * (hi[2] - lo[2]), 4.0 * rmax)
         box.append((lo[2] - mz, hi[2] + mz))
     n = r.size
     ids = np.arange(1, n + 1)
@@ -310,7 +331,15 @@ def write_outputs(cfg, g, prefix, log=None):
     st = g["stats"]
     num = {"dimension": dim}
     num.update(g["geom"])
-    num.update(rmin=cfg.rmin, rmax=cfg.rmax, density=cfg.density,
+    band = g.get("band")
+    if band is not None:
+        bd = band.describe()
+        num.update(band_w=bd["width"], band_x_left=bd["x_left"], band_x_right=bd["x_right"],
+                   band_transition=bd["transition"], band_pad=bd["pad"],
+                   band_coarse_from=bd["coarse_from"], rmin_fine=bd["rmin_fine"],
+                   rmax_fine=bd["rmax_fine"], rmin_coarse=bd["rmin_coarse"],
+                   rmax_coarse=bd["rmax_coarse"])
+    num.update(rmin=cfg.rmin, rmax=rmax, density=cfg.density,
                natoms=n, nbonds=st["nbonds"],
                natoms_1=st["natoms_per_type"]["1"], natoms_2=st["natoms_per_type"]["2"],
                natoms_3=st["natoms_per_type"]["3"],
