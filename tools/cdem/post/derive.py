@@ -51,6 +51,7 @@ DERIVED_KEYS = {
 #: deck file -> (kind of derive.py call, numeric results.txt keys)
 DECK_RESULTS = {
     "in.compression": ("compression", UNIAXIAL_KEYS + DERIVED_KEYS["compression"]),
+    "in.compression3d": ("compression", UNIAXIAL_KEYS + DERIVED_KEYS["compression"]),
     "in.tension": ("tension", UNIAXIAL_KEYS + DERIVED_KEYS["tension"]),
     "in.brazilian": ("brazilian", UNIAXIAL_KEYS + DERIVED_KEYS["brazilian"]),
     "in.prism_bending": ("bending", TPB_KEYS + DERIVED_KEYS["bending"]),
