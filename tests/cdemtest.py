@@ -28,6 +28,16 @@ class LammpsError(RuntimeError):
     pass
 
 
+# the first lines of every 2D test deck (SI units, bonded disks, bonds stored per atom pair)
+DECK_2D = """units si
+dimension 2
+boundary f f p
+newton on off
+atom_style bpm/sphere
+atom_modify map array
+"""
+
+
 def run(deck, workdir, np_=1, variables=None, expect_error=False, timeout=600):
     """Write `deck` (a string) into workdir/in.test and run it. Returns the log text.
     With expect_error, returns the text of the LAMMPS error instead and fails if none."""

@@ -406,14 +406,7 @@ class OverlappingBondsWarn(ct.LammpsTestCase):
     at step 0 (exact), largest deviation to the 3 digits printed."""
 
     def test_reference_warning_count(self):
-        deck = f"""
-units si
-dimension 2
-boundary f f p
-newton on off
-atom_style bpm/sphere
-atom_modify map array
-comm_modify vel yes
+        deck = ct.DECK_2D + f"""comm_modify vel yes
 lattice custom 1e-3 a1 1 0 0 a2 0 1.7320508075688772 0 a3 0 0 1 basis 0 0 0 basis 0.5 0.5 0 spacing 1 0.8660254037844386 1 origin 0.25 0.25 0
 region spec block 0 6e-3 0 5.2e-3 -0.5 0.5 units box
 region box block -2e-3 8e-3 -2e-3 8e-3 -1e-3 1e-3 units box

@@ -33,14 +33,7 @@ class SitsStill(ct.LammpsTestCase):
         return out
 
     def still(self, out, bond):
-        deck = f"""
-units si
-dimension 2
-boundary f f p
-newton on off
-atom_style bpm/sphere
-atom_modify map array
-comm_modify vel yes
+        deck = ct.DECK_2D + f"""comm_modify vel yes
 include {os.path.join(ct.ROOT, 'potentials', PARAMS[bond])}
 special_bonds lj/coul 1 1 1
 read_data {out}.data extra/special/per/atom 20

@@ -31,14 +31,7 @@ class MultiresSitsStill(ct.LammpsTestCase):
         pc = "".join(f"pair_coeff {a} hooke/deform ${{ct_E_{e}}} 1.0 0 tangential linear_history/ratio "
                      f"${{ct_kappa_{e}}} ${{ct_mu}} damping velocity\n"
                      for a, e in (("1 1", "1"), ("2 2", "2"), ("1 2", "12"), ("* 3", "1")))
-        deck = f"""
-units si
-dimension 2
-boundary f f p
-newton on off
-atom_style bpm/sphere
-atom_modify map array
-include {os.path.join(ct.ROOT, 'potentials', 'C10.params')}
+        deck = ct.DECK_2D + f"""include {os.path.join(ct.ROOT, 'potentials', 'C10.params')}
 special_bonds lj/coul 1 1 1
 read_data {out}.data extra/special/per/atom 20
 include {out}.vars
