@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(HERE)), "tools")
 from cdem.post import lammps_io  # noqa: E402
 
 PROG = re.compile(r"^progress: step (\d+) .* force ([0-9.eE+-]+) N peak ([0-9.eE+-]+) N .*\| wall ([0-9.]+) s ETA (-?[0-9.]+) s (\S+)")
-SWITCH = re.compile(r"adaptive rate: tangent stiffness \S+ N/m < .* at step (\d+) \(force ([0-9.eE+-]+) N\)")
+SWITCH = re.compile(r"adaptive rate: (?:switch \(\S+\)|tangent stiffness \S+ N/m < .*?) at step (\d+) \(force ([0-9.eE+-]+) N\)")
 
 
 def curve(d):
