@@ -85,8 +85,11 @@ TESTS = {
     "first_mortar_direct_tension": dict(
         material="first_mortar", test="direct_tension", params="modified_mortar",
         gen=["tension"] + R1, deck="calibration/in.tension", vars=[],
+        # displacement_at_peak: of the plates (the whole 450 mm); gauge_elongation_at_peak:
+        # over the middle half (L_gauge = H/2), the study's measuring length is not stated
         q=[("strength", "strength", 1e-6, "MPa"),
-           ("displacement_at_peak", "disp_at_peak", 1e6, "um")]),
+           ("displacement_at_peak", "disp_at_peak", 1e6, "um"),
+           ("gauge_elongation_at_peak", "gauge_elong_at_peak", 1e6, "um")]),
     "concrete16_compression": dict(
         material="concrete16", test="compression", params="concrete16",
         gen=["cylinder"] + R1, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
@@ -131,7 +134,7 @@ def lmp_path():
     return lmprun.find_lmp()
 
 
-def one_run(name, proc, seed, lmp, outroot, extra_vars):
+def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=None):
     t = TESTS[name]
     p = PROCEDURES[proc]
     d = os.path.join(outroot, proc, f"{name}_s{seed}")
@@ -147,10 +150,14 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars):
                    "protocol": p["protocol"], "dumps": "0"},
         args=t["vars"] + p.get("vars", []) + extra_vars
         + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
-    r = lmprun.run(lcmd, cwd=ROOT, capture=True)
+    res_path = os.path.join(d, "results.txt")
+    old = lammps_io.read_keyvalue(res_path) if reuse and os.path.exists(res_path) else {}
+    if old.get("stop_reason"):       # --reuse: the finished run's results, not a new run
+        r = lmprun.RunResult(cmd=lcmd, returncode=0, wall_s=float(old.get("wall_s", "nan")))
+    else:
+        r = lmprun.run(lcmd, cwd=ROOT, capture=True)
     wall = r.wall_s
     rows = []
-    res_path = os.path.join(d, "results.txt")
     if r.returncode == 0 and os.path.exists(res_path):
         try:        # peak_force, strength, ... (the decks write the raw outputs only)
             derive.derive_deck(os.path.join(ROOT, "examples", t["deck"]), d)
@@ -161,6 +168,9 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars):
               flush=True)
         return rows
     res = lammps_io.read_keyvalue(res_path)
+    meta = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
+    if "strain_at_peak" in res and float(meta.get("L_gauge", 0) or 0) > 0:
+        res["gauge_elong_at_peak"] = float(res["strain_at_peak"]) * float(meta["L_gauge"])
     import json
     with open(spec + ".json") as fh:
         st = json.load(fh)["stats"]
@@ -177,6 +187,8 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars):
             out.append(shlex.quote("lmp" if x == lmp else x))
         return " ".join(out)
     for qname, key, sc, unit in t["q"]:
+        if quantities and qname not in quantities:
+            continue
         v = res.get(key)
         rows.append(dict(procedure=proc, material=t["material"], test=t["test"], quantity=qname,
                          unit=unit, seed=seed,
@@ -217,7 +229,9 @@ def cmd_run(a):
         k, v = kv.split("=", 1)
         extra += ["-var", k, v]
     with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        futs = [ex.submit(one_run, t, p, s, lmp, a.out, extra) for t, p, s in jobs]
+        futs = [ex.submit(one_run, t, p, s, lmp, a.out, extra, a.reuse,
+                          a.quantities.split(",") if a.quantities else None)
+                for t, p, s in jobs]
         for f in futs:
             append_rows(f.result())
     return 0
@@ -241,7 +255,9 @@ def cmd_table(a):
     out = []
     for (proc, mat, test, q, unit), vals in sorted(groups.items()):
         v = list(vals.values())
-        sm = study.get((mat, test, q), study.get((mat, "compression", q)) if q == "E" else None)
+        # the study's displacement at the tensile peak against both our measures of it
+        qs = "displacement_at_peak" if q == "gauge_elongation_at_peak" else q
+        sm = study.get((mat, test, qs), study.get((mat, "compression", q)) if q == "E" else None)
         out.append(dict(material=mat, test=test, quantity=q, unit=unit, seeds=len(v),
                         mean="%.4g" % statistics.mean(v),
                         sd="%.2g" % statistics.stdev(v) if len(v) > 1 else "",
@@ -317,6 +333,10 @@ def main(argv=None):
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
     r.add_argument("--var", action="append", help="NAME=VALUE passed to every deck")
+    r.add_argument("--reuse", action="store_true",
+                   help="a run whose results.txt is complete is read, not run again")
+    r.add_argument("--quantities", help="comma-separated: only these rows (with --reuse: "
+                   "add a quantity to finished runs)")
     t = sub.add_parser("table")
     t.add_argument("--procedure", action="append")
     g = sub.add_parser("plot")

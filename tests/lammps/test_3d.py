@@ -195,6 +195,16 @@ class Cube3D(ct.LammpsTestCase):
                      variables={"root": ct.ROOT, "data": self.spec, "outdir": "o",
                                 "bond": "softening"})
         self.assertIn("dim 3 needs bond parallel", err)
+        # ... and the 2D deck a 3D specimen, with our message before read_data (whose own
+        # error, "z coord is non-zero", does not say what to use instead)
+        err = ct.run("include %s\n" % os.path.join(ct.ROOT, "examples", "calibration",
+                                                    "in.compression"),
+                     os.path.join(self.work, "g3"), expect_error=True,
+                     variables={"root": ct.ROOT, "data": self.spec, "outdir": "o",
+                                "material": "M02"})
+        self.assertIn("3D specimen, the system is 2D", err)
+        self.assertIn("in.compression3d", err)
+        self.assertNotIn("non-zero", err)
 
 
 if __name__ == "__main__":
