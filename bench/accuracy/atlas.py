@@ -65,6 +65,11 @@ SETTINGS = (
     + [beam_setting("band", "band_%s" % name, "uniform r0.5-1", rmin=0.5e-3, rmax=1e-3,
                     gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3))
        for name, band in (("auto", "auto"), ("2x_auto", 0.12))]
+    # ... and a second layout (seed 3): the uniform fine beam and the two bands
+    + [beam_setting("band", "uniform_s3", "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3)]
+    + [beam_setting("band", "band_%s_s3" % name, "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3,
+                    gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3))
+       for name, band in (("auto", "auto"), ("2x_auto", 0.12))]
     # loading rate; reference constant 0.002 m/s (the study's)
     + [beam_setting("rate", "v%g" % v, "v0.002", vplaten=v) for v in (0.005, 0.002)]
     + [beam_setting("rate", "v0.002_adaptive", "v0.002", vplaten=0.002,
