@@ -61,15 +61,24 @@ SETTINGS = (
     # resolution (radii); reference the finest run here
     + [beam_setting("resolution", "r%g-%g" % (lo * 1e3, hi * 1e3), "r0.5-1", rmin=lo, rmax=hi)
        for lo, hi in ((2e-3, 4e-3), (0.75e-3, 1.5e-3), (0.5e-3, 1e-3))]
-    # multi-resolution: fine 0.5-1 mm in the band, coarse 1-2 mm outside; reference uniform
-    + [beam_setting("band", "band_%s" % name, "uniform r0.5-1", rmin=0.5e-3, rmax=1e-3,
-                    gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3))
+    # multi-resolution: fine 0.5-1 mm in the band, coarse 1-2 mm outside; reference uniform.
+    # band_*: the first generator (band_fill independent: the band holds another layout
+    # than the uniform beam); nested_*: the band cut from the uniform fine packing
+    + [beam_setting("band", "%s_%s" % (pre, name), "uniform r0.5-1", rmin=0.5e-3, rmax=1e-3,
+                    gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3, band_fill=fill))
+       for pre, fill in (("band", "independent"), ("nested", "nested"))
        for name, band in (("auto", "auto"), ("2x_auto", 0.12))]
+    + [beam_setting("band", "nested_4x_auto", "uniform r0.5-1", rmin=0.5e-3, rmax=1e-3,
+                    gen=dict(band=0.24, coarse_rmin=1e-3, coarse_rmax=2e-3, band_fill="nested"))]
     # ... and a second layout (seed 3): the uniform fine beam and the two bands
     + [beam_setting("band", "uniform_s3", "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3)]
-    + [beam_setting("band", "band_%s_s3" % name, "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3,
-                    gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3))
+    + [beam_setting("band", "%s_%s_s3" % (pre, name), "uniform_s3", rmin=0.5e-3, rmax=1e-3,
+                    seed=3, gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3,
+                                     band_fill=fill))
+       for pre, fill in (("band", "independent"), ("nested", "nested"))
        for name, band in (("auto", "auto"), ("2x_auto", 0.12))]
+    + [beam_setting("band", "nested_4x_auto_s3", "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3,
+                    gen=dict(band=0.24, coarse_rmin=1e-3, coarse_rmax=2e-3, band_fill="nested"))]
     # loading rate; reference constant 0.002 m/s (the study's)
     + [beam_setting("rate", "v%g" % v, "v0.002", vplaten=v) for v in (0.005, 0.002)]
     + [beam_setting("rate", "v0.002_adaptive", "v0.002", vplaten=0.002,

@@ -1,4 +1,4 @@
-"""A multi-resolution beam (tools/generate --band, fine 0.5-1 mm in the band, coarse 2-4 mm
+"""A multi-resolution beam (tools/generate --band 0.048, fine 0.5-1 mm in the band, coarse 2-4 mm
 outside, about 1800 particles) sits still in our lmp: with the C10 parallel bonds and the
 contacts on 2 ranks the kinetic energy stays 0 and no atom moves over 500 undamped steps at
 the deck's stable time step; and examples/beam/in.beam with a platen practically at rest (vplaten 1e-12 m/s; 0 divides by 0 in the deck,
@@ -18,7 +18,7 @@ class MultiresSitsStill(ct.LammpsTestCase):
     def generate(self):
         out = os.path.join(self.work, "mr")
         subprocess.run(["/usr/bin/python3", GEN, "beam", "--depth", "0.05", "--material", "C10",
-                        "--dmax", "8e-3", "--rmin", "0.5e-3", "--rmax", "1e-3", "--band", "auto",
+                        "--dmax", "8e-3", "--rmin", "0.5e-3", "--rmax", "1e-3", "--band", "0.048",
                         "--seed", "2", "-q", "-o", out],
                        check=True, capture_output=True, text=True, timeout=300)
         return out

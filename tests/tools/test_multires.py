@@ -1,10 +1,11 @@
 """Multi-resolution beams (tools/generate --band, doc/tools/generator.md "Multi-resolution
 specimens"): fine radii in the band around the notch, coarse radii outside, the transition
 without gaps or overlaps beyond the generator's tolerances, bond types correct across it, far
-fewer particles than the uniform fine beam.
+fewer particles than the uniform fine beam; the nested fill (the default) keeps the uniform
+fine packing in the band.
 
-One small notched C10 beam (D = 50 mm, fine radii 0.5-1 mm, coarse 2-4 mm, band auto =
-48 mm) and its uniform fine counterpart, about 5 s in all.
+One small notched C10 beam (D = 50 mm, fine radii 0.5-1 mm, coarse 2-4 mm, band 48 mm, half
+the default for it) and its uniform fine counterpart, about 5 s in all.
 """
 import os
 import sys
@@ -21,7 +22,7 @@ sys.path.insert(0, os.path.join(ROOT, "tools"))
 from cdem.errors import InputError  # noqa: E402
 from cdem.generate import GeneratorConfig, generate, write_outputs  # noqa: E402
 from cdem.generate.files import read_data  # noqa: E402
-from cdem.generate.multires import PAD  # noqa: E402
+from cdem.generate.multires import PAD, default_band_width  # noqa: E402
 
 BEAM = dict(kind="beam", depth=0.05, material="C10", dmax=8e-3, rmin=0.5e-3, rmax=1e-3, seed=2)
 TMP = G = U = None
@@ -30,7 +31,7 @@ TMP = G = U = None
 def setUpModule():
     global TMP, G, U
     TMP = tempfile.mkdtemp(prefix="cdem_multires_")
-    cfg = GeneratorConfig(band="auto", **BEAM)
+    cfg = GeneratorConfig(band=0.048, **BEAM)
     G = generate(cfg)
     write_outputs(cfg, G, os.path.join(TMP, "mr"))
     U = generate(GeneratorConfig(**BEAM))
@@ -141,8 +142,10 @@ class TestTransitionDense(Geometry, unittest.TestCase):
         p = p[~notch]
         dp, ip = tree.query(p, k=16)
         hole = np.maximum((dp - self.r[ip]).min(axis=1), 0.0) / b.limits(p)[1]
+        # (measured over seeds 1-4, both fills, in local rmax: band 0.42-0.81, transition
+        # 0.43-0.92 (0.46 here), coarse 0.48-1.05 (1.05 here: a deleted coarse particle))
         zp = b.zone(p)
-        for k, lim in ((0, 1.0), (1, 0.6), (2, 1.0)):
+        for k, lim in ((0, 1.0), (1, 0.6), (2, 1.25)):
             self.assertLess(hole[zp == k].max(), lim, k)
 
     def test_coordination_and_density_per_zone(self):
@@ -183,6 +186,47 @@ class TestBondsAcross(Geometry, unittest.TestCase):
         # the aggregates are kept everywhere: particle-phase fraction per zone near 0.35
         for k, v in G["stats"]["multires"]["zones"].items():
             self.assertLess(abs(v["aggregate_phase_fraction"] - 0.35), 0.08, k)
+
+
+class TestNested(unittest.TestCase):
+    """band_fill nested (the default): the fine strip is the uniform fine packing of the same
+    seed, so a band and the uniform beam (or two band widths) differ only outside it."""
+
+    @staticmethod
+    def strip(g, lo, hi):
+        x, r = g["x"], g["r"]
+        m = (x[:, 0] > lo) & (x[:, 0] < hi)
+        return {(round(a, 12), round(c, 12), round(q, 12)) for (a, c), q in zip(x[m], r[m])}
+
+    def test_band_is_the_uniform_packing(self):
+        b = G["band"]
+        lo, hi = b.xc - 0.5 * b.w, b.xc + 0.5 * b.w
+        mine, uni = self.strip(G, lo, hi), self.strip(U, lo, hi)
+        self.assertGreater(len(uni), 500)
+        self.assertEqual(mine, uni)          # same centres and radii, to 1e-12 m
+        # the same aggregates
+        self.assertTrue(np.array_equal(G["agg_c"], U["agg_c"]))
+        self.assertTrue(np.array_equal(G["agg_r"], U["agg_r"]))
+        # ... and not so with the first generator (one packing of the graded radii)
+        I = generate(GeneratorConfig(band=0.048, band_fill="independent", **BEAM))
+        self.assertLess(len(self.strip(I, lo, hi) & uni), 0.05 * len(uni))
+
+    def test_two_widths_share_the_narrow_band(self):
+        b = G["band"]
+        W2 = generate(GeneratorConfig(band=2 * b.w, **BEAM))
+        lo, hi = b.xc - 0.5 * b.w, b.xc + 0.5 * b.w
+        self.assertEqual(self.strip(W2, lo, hi), self.strip(G, lo, hi))
+        self.assertGreater(W2["r"].size, G["r"].size)
+
+    def test_refused(self):
+        with self.assertRaises(InputError):
+            generate(GeneratorConfig(band=0.048, band_fill="mixed", **BEAM))
+
+    def test_default_width(self):
+        # 12 d_max, at least D/2 and 80 rmax: D1 and D3 C10 (d_max 10.5 mm), a fine mortar
+        self.assertAlmostEqual(default_band_width(0.1, 10.5e-3, 0.5e-3), 0.126)
+        self.assertAlmostEqual(default_band_width(0.4, 10.5e-3, 0.5e-3), 0.2)
+        self.assertAlmostEqual(default_band_width(0.04, 0.0, 0.5e-3), 0.04)
 
 
 class TestRefusals(unittest.TestCase):

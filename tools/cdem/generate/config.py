@@ -64,6 +64,10 @@ class GeneratorConfig:
     # 10 (coarse_rmax - rmax))
     band: Optional[Union[str, float]] = None
     band_transition: Optional[float] = None
+    # "nested": the fine strip is cut from the uniform fine packing of the same seed (and the
+    # aggregates are the same), the rest packed around it; "independent": one packing of the
+    # graded radii (the first version: its band holds another layout than the uniform one)
+    band_fill: str = "nested"
     coarse_rmin: Optional[float] = None
     coarse_rmax: Optional[float] = None
     # specimen kind options (KINDS; None where the kind has no such option)
@@ -152,6 +156,8 @@ class GeneratorConfig:
                 raise InputError(f"--band {self.band:g}: must be > 0 (m), 'auto' or 'off'")
             if self.count is not None:
                 raise InputError("--band and --count: a multi-resolution specimen fills --phi")
+            if self.band_fill not in ("nested", "independent"):
+                raise InputError(f"--band-fill {self.band_fill}: nested or independent")
         elif any(v is not None for v in (self.band_transition, self.coarse_rmin, self.coarse_rmax)):
             raise InputError("--band-transition/--coarse-rmin/--coarse-rmax need --band")
         for k in ("coarse_rmin", "coarse_rmax"):

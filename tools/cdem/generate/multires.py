@@ -23,16 +23,21 @@ COARSE_FACTOR = 4.0
 #: default transition width: T = TRANSITION_PER_DR x (rmax_c - rmax_f), i.e. the radius
 #: grows by 1/10 of the distance (about 20 % per particle diameter)
 TRANSITION_PER_DR = 10.0
-#: default band width W = max(BAND_DMAX x d_max, BAND_DEPTH x D, BAND_RMAX x rmax_f)
-BAND_DMAX, BAND_DEPTH, BAND_RMAX = 6.0, 0.25, 40.0
+#: default band width W = max(BAND_DMAX x d_max, BAND_DEPTH x D, BAND_RMAX x rmax_f), from
+#: measurement (bench/accuracy, D1 C10 fine 0.5-1 mm, coarse 1-2 mm, nested fill, seeds 2-3):
+#: 6 d_max = 63 mm put the peak 6-9 % below the uniform fine beam, 12 d_max = 126 mm within
+#: 0.0-1.3 % (CMOD at peak 0.4-0.8 %)
+BAND_DMAX, BAND_DEPTH, BAND_RMAX = 12.0, 0.5, 80.0
 KINDS = ("beam", "notched40", "prism")
 #: pad of fine radii outside the band, in fine rmax (> the measured relaxation drift, 4.2 rmax_f)
 PAD = 6.0
 
 
 def default_band_width(D, dmax, rmax_f):
-    """6 d_max (crack band about 3 d_max plus a lateral wander of +-1.5 d_max), at least D/4
-    (the crack's wander grows with the ligament) and 40 rmax (20 fine diameters)."""
+    """12 d_max, at least D/2 and 80 rmax (40 fine diameters): twice the first choice
+    (6 d_max: a crack band of about 3 d_max plus a lateral wander of +-1.5 d_max), which the
+    measurement showed too narrow: the crack stayed in it, but the coarse zone so near the
+    ligament moved the peak by 6-9 %."""
     return max(BAND_DMAX * (dmax or 0.0), BAND_DEPTH * D, BAND_RMAX * rmax_f)
 
 
@@ -138,14 +143,19 @@ def strips(band, x_lo, x_hi):
     return e[:-1], e[1:]
 
 
-def initial_state(rng, outline, band, phi, ovl_tol, dist):
-    """Radii and initial centres (metres) of a multi-resolution packing in a Box outline."""
+def initial_state(rng, outline, band, phi, ovl_tol, dist, skip_fine=False):
+    """Radii and initial centres (metres) of a multi-resolution packing in a Box outline;
+    skip_fine: leave the fine strip |x - xc| <= W/2 + pad empty (nested specimens fill it
+    with the particles of the uniform fine packing, fine_region)."""
     lo, hi = outline.bbox
     dim = outline.dim
     a_edges, b_edges = strips(band, lo[0], hi[0])
+    hf = 0.5 * band.w + band.m
     xs, rs = [], []
     for a, b in zip(a_edges, b_edges):
         if b - a <= 0:
+            continue
+        if skip_fine and a >= band.xc - hf * (1 + 1e-12) and b <= band.xc + hf * (1 + 1e-12):
             continue
         slo, shi = lo.copy(), hi.copy()
         slo[0], shi[0] = a, b
@@ -205,3 +215,9 @@ def zone_stats(band, x, r, owner, bonds, dim):
                      "rmean": float(r[m].mean()), "coordination_mean": float(deg[m].mean()),
                      "aggregate_phase_fraction": float(vp[m & (owner >= 0)].sum() / vp[m].sum())}
     return out
+
+
+def fine_region(band, x):
+    """Mask of the centres x in the fine strip |x - xc| <= W/2 + pad (the band and its pad):
+    the part a nested specimen keeps from the uniform fine packing."""
+    return np.abs(np.atleast_2d(x)[:, 0] - band.xc) <= 0.5 * band.w + band.m

@@ -169,8 +169,9 @@ def grouped_pairs(x, r, extra, split, ratio=1.5):
 
 # ---------------------------------------------------------------------- packer
 class PackResult:
-    def __init__(self, x, r, info):
+    def __init__(self, x, r, info, fixed=None):
         self.x, self.r, self.info = x, r, info
+        self.fixed = fixed          # the fixed mask in the order of x (pack(fixed=...))
 
 
 def initial_positions(outline, r, rng, mode="jitter"):
@@ -207,13 +208,17 @@ def initial_positions(outline, r, rng, mode="jitter"):
 
 def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
          max_iter=20000, dt0=0.1, dtmax=0.5, init="jitter", check_every=200, stall_ratio=0.85,
-         del_frac=0.002, max_del_frac=0.05, log=None, log_every=500, x0=None, length_unit=None):
+         del_frac=0.002, max_del_frac=0.05, log=None, log_every=500, x0=None, length_unit=None,
+         fixed=None):
     """Pack particles of the given radii inside `outline`.
 
     x0: initial centres (N, dim) in metres instead of the jittered start (multi-resolution
     specimens); length_unit: the length unit of the relaxation (default the largest radius;
     a multi-resolution specimen uses its fine rmax, so that the Verlet skin is fine-scaled
-    and the pair search is grouped by radius, grouped_pairs).
+    and the pair search is grouped by radius, grouped_pairs); fixed: a boolean mask (N,) of
+    particles that neither move, grow nor shrink nor are deleted (with x0: the fine band of a
+    nested multi-resolution specimen, taken from a finished packing); their overlaps with
+    free particles are removed by the free ones alone.
     Lengths are made dimensionless with rmax inside; returns PackResult with
     x (N, dim) and the final radii r (N,), plus an info dict (iterations,
     rebuilds, overlaps before/after the final shrink, timing).
@@ -239,7 +244,14 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
     else:
         x = np.ascontiguousarray(initial_positions(scaled, r_full * s0, rng, init).T)  # (dim, N)
     v = np.zeros_like(x)
+    fx = (np.zeros(N, dtype=bool) if fixed is None
+          else np.ascontiguousarray(np.asarray(fixed, dtype=bool)).copy())
+    if fx.shape != (N,):
+        raise ValueError("pack: fixed must be a mask of the particles")
+    anyfx = bool(fx.any())
     r = r_full * (s0 if grow > 0 else 1.0)
+    if anyfx:
+        r[fx] = r_full[fx]
 
     # FIRE constants
     n_min, f_inc, f_dec, a0, f_a = 5, 1.1, 0.5, 0.1, 0.99
@@ -265,6 +277,8 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
         growing = it < grow
         if growing:
             r = r_full * (s0 + (1.0 - s0) * (it + 1) / grow)
+            if anyfx:
+                r[fx] = r_full[fx]
         # ---- rebuild the pair list when a particle may have crossed the skin
         if x_ref is None:
             need = True
@@ -281,6 +295,7 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
             v = v[:, perm]
             r_full = r_full[perm]
             r = r[perm]
+            fx = fx[perm]
             pi_, pj_ = candidates(x.T, r_full)
             ii = np.ascontiguousarray(pi_)
             jj = np.ascontiguousarray(pj_)
@@ -341,6 +356,8 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
             for k in range(dim):
                 F[k] += np.bincount(wp, wd * wn[:, k], N)
             maxov = max(maxov, float(wd.max()))
+        if anyfx:
+            F[:, fx] = 0.0
         if log is not None and it % log_every == 0:
             log(f"  pack it {it:6d}  max overlap/rmin {maxov * L / rmin:9.3e}  dt {dt:.3f}  "
                 f"pairs {P}  rebuilds {info['rebuilds']}  {time.time() - t0:7.1f} s")
@@ -357,10 +374,14 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
                 if wd.size:
                     ov_i += np.bincount(wp, wd, N)
                 k = max(1, int(del_frac * N))
+                if anyfx:
+                    ov_i[fx] = -np.inf          # never delete a fixed particle
+                    k = min(k, int((~fx).sum()))
                 keep = np.ones(N, dtype=bool)
                 keep[np.argsort(-ov_i, kind="stable")[:k]] = False
                 x = np.ascontiguousarray(x[:, keep])
                 r_full, r = r_full[keep], r[keep]
+                fx = fx[keep]
                 N = r_full.size
                 v = np.zeros_like(x)
                 tN = np.empty_like(x)
@@ -413,14 +434,23 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
     ovp = r[i2] + r[j2] - d2
     pos = ovp > 0
     m = np.zeros(N)
-    np.maximum.at(m, i2[pos], ovp[pos])
-    np.maximum.at(m, j2[pos], ovp[pos])
+    if anyfx:
+        # a pair with one fixed particle: the free one takes the whole overlap (stored as
+        # 2 x, halved below); fixed particles keep their radii
+        w = np.where(fx[i2] | fx[j2], 2.0, 1.0)
+        np.maximum.at(m, i2[pos], (w * ovp)[pos])
+        np.maximum.at(m, j2[pos], (w * ovp)[pos])
+    else:
+        np.maximum.at(m, i2[pos], ovp[pos])
+        np.maximum.at(m, j2[pos], ovp[pos])
     wp, wd, _ = scaled.wall_overlaps(xt, r, np.arange(N))
     mw = np.zeros(N)
     np.maximum.at(mw, wp, wd)
     margin = 1e-9
     shrink = np.where(m > 0, 0.5 * m + margin, 0.0)
     shrink = np.maximum(shrink, np.where(mw > 0, mw + margin, 0.0))
+    if anyfx:
+        shrink[fx] = 0.0
     r = r - shrink
     info["max_shrink_over_rmin"] = float(shrink.max() * L / rmin)
     info["n_shrunk"] = int((shrink > 0).sum())
@@ -430,4 +460,5 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
                                               wd.max() if wd.size else 0.0, 0.0) * L / rmin)
     info["time_build_s"] = t_build
     info["time_s"] = time.time() - t0
-    return PackResult(xt * L, r * L, info)
+    info["n_fixed"] = int(fx.sum())
+    return PackResult(xt * L, r * L, info, fixed=fx)

@@ -61,15 +61,43 @@ def generate(cfg, log=None):
         radii = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist,
                            count=cfg.count)
         x0 = None
+    elif cfg.band_fill == "nested":
+        # nested: the uniform fine packing of this seed first (the same random draws as
+        # without --band, so the aggregates below are the same too); its fine strip (band
+        # and pad) is kept as it is and the graded and coarse particles are packed around it
+        # (with their own random stream), so two band widths, or a band and the uniform fine
+        # specimen, share every particle of the narrower fine strip
+        r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)
+        rf = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist)
+        if log:
+            log(f"packing the uniform fine specimen first: {rf.size} particles")
+        resf = pack(out, rf, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+                    log_every=250)
+        if resf.r.min() < rmin * (1.0 - 1e-9):
+            raise InputError(f"the uniform fine packing of the nested band did not converge in "
+                             f"--max-iter {cfg.max_iter} iterations: lower --phi or raise "
+                             f"--max-iter (or --band-fill independent)")
+        keep_f = gm.fine_region(band, resf.x)
+        rng_fill = np.random.default_rng([cfg.seed, 1])
+        xc0, rc0 = gm.initial_state(rng_fill, out, band, cfg.phi, cfg.ovl_tol, cfg.radius_dist,
+                                    skip_fine=True)
+        x0 = np.concatenate([resf.x[keep_f], xc0])
+        radii = np.concatenate([resf.r[keep_f], rc0])
+        fixed = np.zeros(radii.size, dtype=bool)
+        fixed[:int(keep_f.sum())] = True
     else:
         x0, radii = gm.initial_state(rng, out, band, cfg.phi, cfg.ovl_tol, cfg.radius_dist)
     if log:
         tgt = f"count {cfg.count}" if cfg.count else f"target phi {cfg.phi}"
         log(f"packing {radii.size} particles ({cfg.radius_dist}-uniform radii), {tgt}")
         if band is not None:
-            log(f"  multi-resolution: {band.describe()}")
-    res = pack(out, radii, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
-               log_every=250, x0=x0, length_unit=rmax if band is not None else None)
+            log(f"  multi-resolution ({cfg.band_fill}): {band.describe()}")
+    if band is not None and cfg.band_fill == "nested":
+        res = pack(out, radii, rng_fill, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+                   log_every=250, x0=x0, length_unit=rmax, fixed=fixed)
+    else:
+        res = pack(out, radii, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+                   log_every=250, x0=x0, length_unit=rmax if band is not None else None)
     x, r = res.x, res.r
     T["pack"] = time.time() - t
     if r.min() < rmin * (1.0 - 1e-9):
