@@ -79,6 +79,12 @@ SETTINGS = (
        for name, band in (("auto", "auto"), ("2x_auto", 0.12))]
     + [beam_setting("band", "nested_4x_auto_s3", "uniform_s3", rmin=0.5e-3, rmax=1e-3, seed=3,
                     gen=dict(band=0.24, coarse_rmin=1e-3, coarse_rmax=2e-3, band_fill="nested"))]
+    # ... and a third layout (seed 4) for the nested bands of 120 and 240 mm
+    + [beam_setting("band", "uniform_s4", "uniform_s4", rmin=0.5e-3, rmax=1e-3, seed=4)]
+    + [beam_setting("band", "nested_%s_s4" % name, "uniform_s4", rmin=0.5e-3, rmax=1e-3,
+                    seed=4, gen=dict(band=band, coarse_rmin=1e-3, coarse_rmax=2e-3,
+                                     band_fill="nested"))
+       for name, band in (("2x_auto", 0.12), ("4x_auto", 0.24))]
     # loading rate; reference constant 0.002 m/s (the study's)
     + [beam_setting("rate", "v%g" % v, "v0.002", vplaten=v) for v in (0.005, 0.002)]
     + [beam_setting("rate", "v0.002_adaptive", "v0.002", vplaten=0.002,

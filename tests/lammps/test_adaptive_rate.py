@@ -7,7 +7,9 @@ force exceeds ffrac x P_exp) it slows down linearly to vplaten over tdecel and s
 adaptive run reaches the same state as a constant-rate run: the force at the same platen
 displacement agrees within 2 % of the final force over the loaded part of the curve (at
 vfast = 10 vplaten the force oscillates by about 1.5 % about the constant-rate curve), and
-within 1 % at the end once the platen has slowed down to vplaten.  The platen velocity stays within [0, vfast] before the switch, never
+within 1 % at the end once the platen has slowed down to vplaten.  The ETA's fitted line
+(eta_stiffness, eta_offset in results.txt) is the curve's slope within 2 % and passes within
+0.05 dmax of the origin.  The platen velocity stays within [0, vfast] before the switch, never
 increases after it and is vplaten (to 1e-6) once tdecel has passed; the displacement is
 continuous.  Unknown or inconsistent options stop with an error naming them.
 
@@ -67,6 +69,19 @@ class AdaptiveRate(ct.LammpsTestCase):
         dev = np.abs(fa[sel] - np.interp(da[sel], dc, fc)) / fend
         self.assertLess(dev.max(), 0.02, "force vs displacement, adaptive against constant")
         self.assertLess(abs(fa[-1] - np.interp(da[-1], dc, fc)) / fend, 0.02)
+        # the ETA's straight line (tpb_check.lmp): on this linear response the least-squares
+        # fit through the checks is the slope of the curve, and its offset d0 is small
+        res = {}
+        with open(os.path.join(cst, "results.txt")) as fh:
+            for line in fh:
+                p = line.split()
+                if len(p) == 2 and not line.startswith("#"):
+                    res[p[0]] = p[1]
+        self.assertGreaterEqual(int(float(res["eta_fit_checks"])), 3)
+        lin = dc > 0.3 * DMAX
+        k_ref = np.polyfit(dc[lin], fc[lin], 1)[0]
+        self.assertLess(abs(float(res["eta_stiffness"]) / k_ref - 1.0), 0.02)
+        self.assertLess(abs(float(res["eta_offset"])), 0.05 * DMAX)
 
     def test_switch_rate_bounds_and_continuity(self):
         # kfrac 0.99999: the first window after the ramp with any scatter switches; a short
