@@ -24,9 +24,9 @@ COARSE_FACTOR = 4.0
 #: grows by 1/10 of the distance (about 20 % per particle diameter)
 TRANSITION_PER_DR = 10.0
 #: default band width W = max(BAND_DMAX x d_max, BAND_DEPTH x D, BAND_RMAX x rmax_f), from
-#: measurement (bench/accuracy, D1 C10 fine 0.5-1 mm, coarse 1-2 mm, nested fill, seeds 2-3):
-#: 6 d_max = 63 mm put the peak 6-9 % below the uniform fine beam, 12 d_max = 126 mm within
-#: 0.0-1.3 % (CMOD at peak 0.4-0.8 %)
+#: measurement (bench/accuracy, D1 C10 fine 0.5-1 mm, coarse 1-2 mm, nested fill):
+#: 6 d_max = 63 mm put the peak 6-8 % below the uniform fine beam (seeds 2, 3); 120 mm
+#: gave +0.0 / +1.3 / +3.8 % (seeds 2-4, mean +1.7 %), CMOD at peak within 0.8 %
 BAND_DMAX, BAND_DEPTH, BAND_RMAX = 12.0, 0.5, 80.0
 KINDS = ("beam", "notched40", "prism")
 #: pad of fine radii outside the band, in fine rmax (> the measured relaxation drift, 4.2 rmax_f)
@@ -37,7 +37,7 @@ def default_band_width(D, dmax, rmax_f):
     """12 d_max, at least D/2 and 80 rmax (40 fine diameters): twice the first choice
     (6 d_max: a crack band of about 3 d_max plus a lateral wander of +-1.5 d_max), which the
     measurement showed too narrow: the crack stayed in it, but the coarse zone so near the
-    ligament moved the peak by 6-9 %."""
+    ligament lowered the peak by 6-8 %."""
     return max(BAND_DMAX * (dmax or 0.0), BAND_DEPTH * D, BAND_RMAX * rmax_f)
 
 
