@@ -36,7 +36,8 @@ UNIAXIAL_KEYS = ("peak_force_check", "disp_peak", "step_peak", "final_force", "f
 TPB_KEYS = ("peak_force_check", "disp_peak", "cmod_peak", "step_peak", "final_force",
             "final_disp", "steps", "wall_s", "natoms", "nprocs", "n_tension", "n_shear",
             "n_softening_started", "n_softening_broken", "energy_released",
-            "qs_warnings_ke", "qs_warnings_balance", "dt", "vplaten")
+            "qs_warnings_ke", "qs_warnings_balance", "dt", "vplaten",
+            "eta_stiffness", "eta_offset", "eta_fit_checks")
 #: text (non-numeric) keys of both prints: never a calibration target
 TEXT_KEYS = ("stop_reason",)
 #: added by this script, per kind (a key is left out when it cannot be computed)
