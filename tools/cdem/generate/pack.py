@@ -169,9 +169,8 @@ def grouped_pairs(x, r, extra, split, ratio=1.5):
 
 # ---------------------------------------------------------------------- packer
 class PackResult:
-    def __init__(self, x, r, info, fixed=None):
+    def __init__(self, x, r, info):
         self.x, self.r, self.info = x, r, info
-        self.fixed = fixed          # the fixed mask in the order of x (pack(fixed=...))
 
 
 def initial_positions(outline, r, rng, mode="jitter"):
@@ -461,4 +460,4 @@ def pack(outline, radii, rng, *, grow=50, s0=0.95, skin=0.8, ovl_tol=1e-2,
     info["time_build_s"] = t_build
     info["time_s"] = time.time() - t0
     info["n_fixed"] = int(fx.sum())
-    return PackResult(xt * L, r * L, info, fixed=fx)
+    return PackResult(xt * L, r * L, info)

@@ -66,7 +66,7 @@ def generate(cfg, log=None):
         # without --band, so the aggregates below are the same too); its fine strip (band
         # and pad) is kept as it is and the graded and coarse particles are packed around it
         # (with their own random stream), so two band widths, or a band and the uniform fine
-        # specimen, share every particle of the narrower fine strip
+        # specimen, share every particle of the narrower band
         r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)
         rf = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist)
         if log:
