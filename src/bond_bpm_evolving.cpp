@@ -16,6 +16,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_bond_history.h"
+#include "fix_random_field.h"
 #include "fix_store_local.h"
 #include "force.h"
 #include "modify.h"
@@ -33,6 +34,7 @@ using namespace LAMMPS_NS;
 BondBPMEvolving::BondBPMEvolving(LAMMPS *_lmp) :
     BondBPM(_lmp), thickness(0.0), dim(3), nstate(0), id_fix_events(nullptr),
     fix_events(nullptr), events_every(0), damage_flag(0), index_damage(-1), id_fix_damage(nullptr),
+    field_flag(0), h_mult(-1), id_fix_field(nullptr), fix_field(nullptr),
     restart_settings_read(0), dt_checked(-1.0), nref_bad(0), ref_worst(0.0), ref_worst_r0(0.0),
     synced_step(-1)
 {
@@ -66,6 +68,7 @@ BondBPMEvolving::~BondBPMEvolving()
   if (id_fix_events && modify->get_fix_by_id(id_fix_events)) modify->delete_fix(id_fix_events);
   delete[] id_fix_events;
   delete[] id_fix_damage;
+  delete[] id_fix_field;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -97,11 +100,31 @@ int BondBPMEvolving::parse_keyword(int narg, char **arg, int iarg)
     damage_flag = 1;
     return 2;
   }
+  if (strcmp(arg[iarg], "field") == 0) {
+    // the history slot was reserved by settings() before the history fix was made
+    if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "bond_style field", error);
+    delete[] id_fix_field;
+    id_fix_field = utils::strdup(arg[iarg + 1]);
+    field_types = arg[iarg + 2];
+    return 3;
+  }
   return 0;
+}
+
+void BondBPMEvolving::enable_field()
+{
+  // one more history value per bond, after the kernel state: the strength multiplier
+  if (field_flag) return;
+  field_flag = 1;
+  h_mult = H_STATE + nstate;
+  nhistory = H_STATE + nstate + 1;
 }
 
 void BondBPMEvolving::settings(int narg, char **arg)
 {
+  // BondBPM::settings makes the history fix: its size must include the field's slot
+  for (int iarg = 0; iarg < narg; iarg++)
+    if (strcmp(arg[iarg], "field") == 0) enable_field();
   BondBPM::settings(narg, arg);
 
   for (std::size_t i = 0; i < leftover_iarg.size();) {
@@ -167,6 +190,22 @@ void BondBPMEvolving::init_style()
                  label(), id_fix_damage);
   }
   check_restart_history();
+
+  if (field_flag) {
+    if (!id_fix_field) error->all(FLERR, "Bond style {}: field without a fix ID", label());
+    auto *ifix = modify->get_fix_by_id(id_fix_field);
+    if (!ifix)
+      error->all(FLERR, "Bond style {}: field fix {} does not exist (define it with fix {} all "
+                 "random/field ..., after read_restart too)", label(), id_fix_field, id_fix_field);
+    fix_field = dynamic_cast<FixRandomField *>(ifix);
+    if (!fix_field)
+      error->all(FLERR, "Bond style {}: field fix {} is fix {}, not random/field", label(),
+                 id_fix_field, ifix->style);
+    int ilo, ihi;
+    utils::bounds(FLERR, field_types, 1, atom->nbondtypes, ilo, ihi, error);
+    field_on.assign(atom->nbondtypes + 1, 0);
+    for (int t = ilo; t <= ihi; t++) field_on[t] = 1;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -306,7 +345,24 @@ double BondBPMEvolving::init_bond(int n, int i1, int i2)
       ref_worst_tags[1] = atom->tag[i2];
     }
   }
-  init_state(neighbor->bondlist[n][2], i1, i2, h + H_STATE);
+  const int type = neighbor->bondlist[n][2];
+  double mult = 1.0;
+  if (field_flag) {
+    if (field_on[type]) {
+      // the contact point, as in kinematics()
+      const double gap = r - rsum;
+      const double d1 = atom->radius[i1] + 0.5 * gap;
+      double xc[3];
+      for (int k = 0; k < 3; k++) xc[k] = x[i1][k] + d1 * d[k] / r;
+      mult = fix_field->multiplier(xc);
+      if (!(mult > 0.0) || !std::isfinite(mult))
+        error->one(FLERR, "Bond style {}: the strength field {} gives bond {}-{} the multiplier "
+                   "{} (must be > 0): use marginal lognormal or weibull, or a smaller cov",
+                   label(), id_fix_field, atom->tag[i1], atom->tag[i2], mult);
+    }
+    h[h_mult] = mult;
+  }
+  init_state(type, i1, i2, mult, h + H_STATE);
   sync_history(n, i1, i2);
   return r;
 }
@@ -488,6 +544,9 @@ void BondBPMEvolving::write_restart_settings(FILE *fp)
   const int head[3] = {RESTART_MAGIC, RESTART_VERSION, nhistory};
   fwrite(head, sizeof(int), 3, fp);
   write_string(fp, sname);
+  fwrite(&field_flag, sizeof(int), 1, fp);
+  write_string(fp, id_fix_field ? id_fix_field : "");
+  write_string(fp, field_types);
   const int flags[5] = {overlay_flag, break_flag, events_every, damage_flag, id_fix_events ? 1 : 0};
   fwrite(flags, sizeof(int), 5, fp);
   fwrite(&thickness, sizeof(double), 1, fp);
@@ -516,13 +575,25 @@ void BondBPMEvolving::read_restart_settings(FILE *fp)
                      "of this style (older file): give bond_style and bond_coeff again", label());
     return;
   }
-  if (head[1] != RESTART_VERSION)
-    error->all(FLERR, "Bond style {}: restart file settings version {}, this build reads {}",
+  if (head[1] < 1 || head[1] > RESTART_VERSION)
+    error->all(FLERR, "Bond style {}: restart file settings version {}, this build reads 1 to {}",
                label(), head[1], RESTART_VERSION);
   const std::string writer = read_string(fp);
   if (writer != sname)
     error->all(FLERR, "Bond style {}: the restart file settings are those of bond style {}",
                label(), writer);
+  if (head[1] >= 2) {
+    int ff = 0;
+    if (comm->me == 0) utils::sfread(FLERR, &ff, sizeof(int), 1, fp, nullptr, error);
+    MPI_Bcast(&ff, 1, MPI_INT, 0, world);
+    const std::string fid = read_string(fp), ftypes = read_string(fp);
+    if (ff) {
+      enable_field();
+      delete[] id_fix_field;
+      id_fix_field = utils::strdup(fid);
+      field_types = ftypes;
+    }
+  }
   if (head[2] != nhistory)
     error->all(FLERR, "Bond style {}: the restart file was written by a build of {} with {} "
                "history values per bond, this build has {}: its bond state cannot be read. "

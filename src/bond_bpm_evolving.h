@@ -64,7 +64,7 @@ class BondBPMEvolving : public BondBPM {
   static constexpr double DT_WARN = 1.2;
   static constexpr double REF_TOL = 0.05;
   static constexpr int RESTART_MAGIC = 0x43444d31;    // marks our restart settings block
-  static constexpr int RESTART_VERSION = 1;
+  static constexpr int RESTART_VERSION = 2;    // 2: + the strength field (reads 1 too)
 
  protected:
   static constexpr int H_R0 = 0, H_N = 1, H_STATE = 4;    // history layout
@@ -78,6 +78,17 @@ class BondBPMEvolving : public BondBPM {
 
   int damage_flag, index_damage;
   char *id_fix_damage;
+
+  // strength field (keyword field ID types): one more history value per bond, the
+  // strength multiplier m, set from fix random/field when the bond is initialised
+  int field_flag;
+  int h_mult;                 // its index in the history, -1 without a field
+  char *id_fix_field;
+  std::string field_types;    // bond types multiplied (a type range, e.g. * or 1*2)
+  std::vector<char> field_on; // per type: 1 if multiplied
+  class FixRandomField *fix_field;
+  void enable_field();
+  double strength_multiplier(const double *h) const { return h_mult >= 0 ? h[h_mult] : 1.0; }
 
   // contact-point kinematics of a bond (i1 has the lower tag)
   struct Kinematics {
@@ -141,7 +152,8 @@ class BondBPMEvolving : public BondBPM {
 
   void order(int &i1, int &i2) const;
   double init_bond(int n, int i1, int i2);     // r0 and normal into history
-  virtual void init_state(int type, int i1, int i2, double *state) = 0;
+  // kernel state of a new bond; mult multiplies its strengths (1 without a field)
+  virtual void init_state(int type, int i1, int i2, double mult, double *state) = 0;
   void sync_history(int n, int i1, int i2);    // bondstore[n] -> per-atom copies
   void sync_all_history();                     // every bond of the bond list
   bigint synced_step;                          // step at which the per-atom copy is current

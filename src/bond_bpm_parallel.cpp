@@ -30,7 +30,7 @@ BondBPMParallel::BondBPMParallel(LAMMPS *_lmp) : BondBPMEvolving(_lmp), moments(
   nstate = ParallelBondState::size;
   nhistory = H_STATE + nstate;
   id_fix_bond_history = utils::strdup("HISTORY_BPM_PARALLEL");
-  single_extra = 6;
+  single_extra = 7;
   svector = new double[single_extra];
 }
 
@@ -145,9 +145,12 @@ double BondBPMParallel::normal_stiffness(int type, int i1, int i2) const
   return g.kn * g.A;
 }
 
-void BondBPMParallel::init_state(int type, int i1, int i2, double *state)
+void BondBPMParallel::init_state(int type, int i1, int i2, double mult, double *state)
 {
-  cdem::init_state(params[type], section(type, i1, i2), *reinterpret_cast<ParallelBondState *>(state));
+  cdem::ParallelBondParams p = params[type];
+  p.sigma_t *= mult;
+  p.C *= mult;
+  cdem::init_state(p, section(type, i1, i2), *reinterpret_cast<ParallelBondState *>(state));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -155,9 +158,18 @@ void BondBPMParallel::init_state(int type, int i1, int i2, double *state)
 int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, double *h,
                                int eflag)
 {
-  const cdem::ParallelBondParams &p = params[type];
   const cdem::ParallelBondSection g = section(type, i1, i2);
   auto *s = reinterpret_cast<ParallelBondState *>(h + H_STATE);
+  // a strength field scales this bond's sigma_t and C (a copy of the type's parameters;
+  // without a field the type's own are used)
+  const double mult = strength_multiplier(h);
+  cdem::ParallelBondParams scaled;
+  if (mult != 1.0) {
+    scaled = params[type];
+    scaled.sigma_t *= mult;
+    scaled.C *= mult;
+  }
+  const cdem::ParallelBondParams &p = mult != 1.0 ? scaled : params[type];
   if (k.increments) {
     carry(k, s->fs);
     if (moments) carry(k, s->mb);
@@ -194,7 +206,8 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
 
 /* ----------------------------------------------------------------------
    per-bond output for compute bond/local b1..b6:
-   fn (N, tension +), |fs| (N), |mb| (N m), status, sigma_max, tau_max (Pa)
+   fn (N, tension +), |fs| (N), |mb| (N m), status, sigma_max, tau_max (Pa),
+   strength multiplier (1 without a field)
 ------------------------------------------------------------------------- */
 
 double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforce)
@@ -202,7 +215,7 @@ double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforc
   for (int d = 0; d < single_extra; d++) svector[d] = 0.0;
   fforce = 0.0;
   if (type <= 0) return 0.0;
-  double h[H_STATE + ParallelBondState::size];
+  double h[H_STATE + ParallelBondState::size + 1];    // + the field's multiplier
   if (!fetch_history(i, j, h)) return 0.0;
   const auto *s = reinterpret_cast<const ParallelBondState *>(h + H_STATE);
   const cdem::ParallelBondSection g = section(type, i, j);
@@ -214,5 +227,6 @@ double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforc
   svector[3] = s->status;
   svector[4] = s->fn / g.A + (g.I > 0 ? params[type].beta * svector[2] * g.Rb / g.I : 0.0);
   svector[5] = svector[1] / g.A;
+  svector[6] = strength_multiplier(h);
   return cdem::stored_energy(g, *s, moments);
 }

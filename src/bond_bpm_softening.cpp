@@ -29,7 +29,7 @@ BondBPMSoftening::BondBPMSoftening(LAMMPS *_lmp) : BondBPMEvolving(_lmp), dtol(1
   nstate = SofteningBondState::size;
   nhistory = H_STATE + nstate;
   id_fix_bond_history = utils::strdup("HISTORY_BPM_SOFTENING");
-  single_extra = 6;
+  single_extra = 7;
   svector = new double[single_extra];
 }
 
@@ -152,13 +152,17 @@ cdem::SofteningBondSection BondBPMSoftening::section(int type, int i1, int i2) c
   return cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
 }
 
-void BondBPMSoftening::init_state(int type, int i1, int i2, double *state)
+void BondBPMSoftening::init_state(int type, int i1, int i2, double mult, double *state)
 {
-  const cdem::SofteningBondSection g = section(type, i1, i2);
+  cdem::SofteningBondSection g = section(type, i1, i2);
+  g.Sn *= mult;    // a strength field scales this bond's strengths
+  g.Ss *= mult;
   const cdem::ParamError bad = cdem::validate_section(params[type], g);
   if (!bad.ok())
-    error->one(FLERR, "Bond style bpm/softening, bond {}-{} of type {}: {}", atom->tag[i1],
-               atom->tag[i2], type, bad.message());
+    error->one(FLERR, "Bond style bpm/softening, bond {}-{} of type {}{}: {}", atom->tag[i1],
+               atom->tag[i2], type,
+               mult != 1.0 ? fmt::format(" (strengths times the field's {:.6g})", mult) : "",
+               bad.message());
   cdem::init_state(params[type], g, *reinterpret_cast<SofteningBondState *>(state));
 }
 
@@ -168,7 +172,12 @@ int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, d
                                 int eflag)
 {
   const cdem::SofteningBondParams &p = params[type];
-  const cdem::SofteningBondSection g = section(type, i1, i2);
+  cdem::SofteningBondSection g = section(type, i1, i2);
+  const double mult = strength_multiplier(h);
+  if (mult != 1.0) {    // a strength field scales this bond's strengths
+    g.Sn *= mult;
+    g.Ss *= mult;
+  }
   auto *s = reinterpret_cast<SofteningBondState *>(h + H_STATE);
   if (k.increments) {
     carry(k, s->us);
@@ -214,10 +223,13 @@ double BondBPMSoftening::single(int type, double rsq, int i, int j, double &ffor
   for (int d = 0; d < single_extra; d++) svector[d] = 0.0;
   fforce = 0.0;
   if (type <= 0) return 0.0;
-  double h[H_STATE + SofteningBondState::size];
+  double h[H_STATE + SofteningBondState::size + 1];    // + the field's multiplier
   if (!fetch_history(i, j, h)) return 0.0;
   const auto *s = reinterpret_cast<const SofteningBondState *>(h + H_STATE);
-  const cdem::SofteningBondSection g = section(type, i, j);
+  cdem::SofteningBondSection g = section(type, i, j);
+  const double mult = strength_multiplier(h);
+  g.Sn *= mult;
+  g.Ss *= mult;
   const double r = sqrt(rsq), un = r - h[H_R0];
   const double fn = cdem::softening_normal_force(g, *s, un);
   double fs[3];
@@ -230,5 +242,6 @@ double BondBPMSoftening::single(int type, double rsq, int i, int j, double &ffor
   svector[3] = s->status;
   svector[4] = s->work - stored;
   svector[5] = s->work;
+  svector[6] = mult;
   return stored;
 }

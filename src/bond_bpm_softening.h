@@ -48,7 +48,7 @@ class BondBPMSoftening : public BondBPMEvolving {
   void unpack_coeffs(int, const int *, const double *) override;
   double normal_stiffness(int type, int i1, int i2) const override;
   cdem::SofteningBondSection section(int type, int i1, int i2) const;    // cdem::make_section of a bond
-  void init_state(int type, int i1, int i2, double *state) override;
+  void init_state(int type, int i1, int i2, double mult, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;
 };
 

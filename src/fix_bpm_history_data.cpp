@@ -210,7 +210,8 @@ void FixBPMHistoryData::read_file(const std::string &file)
   if ((int) head[1] != nh)
     error->all(FLERR, "Fix bpm/history/data: the bond history in {} has {} values per bond "
                "(bond_style {} of the build that wrote it), this build's {} has {}: the state "
-               "cannot be read. Continue with a build of the same history layout", file,
+               "cannot be read. Continue with a build of the same history layout (the bond style's "
+               "keyword field adds one value per bond: use it in both runs or in neither)", file,
                (int) head[1], writer, bond_style_name(), nh);
   const bigint nbonds = (bigint) head[2];
 

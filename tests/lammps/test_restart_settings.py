@@ -113,9 +113,9 @@ class OlderRestartFile(ct.LammpsTestCase):
             data = bytearray(f.read())
         k = data.find((0x43444d31).to_bytes(4, "little"))
         self.assertGreater(k, 0)
-        # magic version nhistory, "bpm/parallel", 5 flags, thickness, "ev", "", moments;
-        # then per type: 3 setflags, 3 x 9 coefficients
-        size = 12 + (4 + 13) + 20 + 8 + (4 + 3) + (4 + 1) + 4 + 3 * 4 + 27 * 8
+        # magic version nhistory, "bpm/parallel", the field (flag, fix ID "", types ""),
+        # 5 flags, thickness, "ev", "", moments; then per type: 3 setflags, 3 x 9 coefficients
+        size = 12 + (4 + 13) + (4 + 5 + 5) + 20 + 8 + (4 + 3) + (4 + 1) + 4 + 3 * 4 + 27 * 8
         # the block is where expected: len("bpm/parallel") + 1 after the three ints
         self.assertEqual(int.from_bytes(data[k + 12:k + 16], "little"), 13)
         del data[k:k + size]

@@ -3,6 +3,7 @@
 Run: cd tests/tools && PYTHONPATH=../../tools /usr/bin/python3 -m unittest -v test_postprocess
 """
 
+import csv
 import math
 import os
 import subprocess
@@ -541,6 +542,33 @@ class TestCommandLine(unittest.TestCase):
         self.assertEqual(csv.shape, (401, 6))
         with open(os.path.join(self.d, "force_cmod.csv")) as fh:
             self.assertEqual(fh.readline().strip(), "step,time_s,disp_m,force_N,cmod_m,ke")
+
+    def test_prediction_row(self):
+        d = self.d
+        with open(os.path.join(d, "results.txt"), "w") as fh:
+            fh.write("n_tension 12\nn_shear 3\nwall_s 42.5\nnatoms 1234\n")
+        with open(os.path.join(d, "meta.txt"), "a") as fh:
+            fh.write("x_mid 0\ny_bottom 0\nrmax 0.0005\n")
+        path = os.path.join(d, "pred.csv")
+        args = ["row", d, "--csv", path, "--material", "C10", "--size", "D1", "--bond",
+                "parallel", "--params", "study", "--resolution", "r1-2", "--protocol",
+                "v0.01", "--command", "lmp -in x"]
+        run_tool(*args, "--seed", "1")
+        run_tool(*args, "--seed", "2")
+        run_tool(*args, "--seed", "1")    # replaces its row
+        with open(path) as fh:
+            rows = list(csv.DictReader(fh))
+        self.assertEqual([r["seed"] for r in rows], ["2", "1"])
+        r = rows[-1]
+        self.assertEqual(r["failures"], "15")
+        self.assertEqual(r["wall_s"], "42")
+        self.assertEqual(r["particles"], "1234")
+        self.assertAlmostEqual(float(r["CMOD_peak_mm"]), 0.04, places=5)
+        # events rise from the notch tip (y = a0 = 20 mm) at 0.07 m per 4 ms; the peak is
+        # at t = 0.4 ms: 7 mm, less up to one event spacing (0.44 mm)
+        self.assertAlmostEqual(float(r["FPZ_mm"]), 7.0, delta=0.5)
+        s = lio.read_keyvalue(os.path.join(d, "summary.txt"))
+        self.assertAlmostEqual(float(r["P_max_kN"]), s["P_max"] * 1e-3, places=4)
 
     def test_events_and_fpz_outputs(self):
         for f in ("events_map_mode.png", "events_map_energy.png", "events_classified.csv",

@@ -6,6 +6,7 @@
     bending    curve, events, fpz, all_outputs   laws    sizeeffect, aggsize
     brazilian  brazilian                         modulus modulus
     derive     derived calibration quantities -> results.txt (called by the drivers)
+    predictions  one row of validation/predictions.csv per bending run
 
 Each function takes an output folder (or several) and keyword options, writes its files
 there and raises cdem.errors.InputError for input it refuses; tools/postprocess is the
@@ -15,6 +16,7 @@ from .bending import all_outputs, curve, events, fpz
 from .brazilian import brazilian
 from .laws import aggsize, sizeeffect
 from .modulus import modulus
+from .predictions import row as prediction_row
 
 __all__ = ["curve", "events", "fpz", "all_outputs", "sizeeffect", "aggsize", "brazilian",
-           "modulus"]
+           "modulus", "prediction_row"]

@@ -648,6 +648,22 @@ def fpz_length(bonds, x_mid, half_width, y_notch_tip=None, max_gap=None):
             "n_crack": int(yc.size), "n_soft": int(ys.size)}
 
 
+def fpz_from_events(x, y, time, t_peak, x_mid, y_notch_tip, half_width, max_gap):
+    """Process-zone length at the peak from the failure events (the acoustic-emission
+    analogue): the events up to ``t_peak`` within ``half_width`` of ``x_mid`` are walked
+    up from the notch tip, sorted by y, as long as each next one is within ``max_gap`` of
+    the previous (:func:`_contiguous_top`); L = y_top - y_notch_tip.  Isolated events
+    elsewhere (e.g. under the platen) are ignored.  Returns a dict with L_fpz, y_top,
+    n_events (events in the band up to the peak)."""
+    x, y, t = (np.asarray(v, float) for v in (x, y, time))
+    sel = (t <= t_peak) & (np.abs(x - x_mid) <= half_width) & (y >= y_notch_tip - max_gap)
+    ys = y[sel]
+    if not ys.size:
+        return {"L_fpz": 0.0, "y_top": float(y_notch_tip), "n_events": 0}
+    top = _contiguous_top(ys, float(y_notch_tip), max_gap)
+    return {"L_fpz": float(top - y_notch_tip), "y_top": float(top), "n_events": int(ys.size)}
+
+
 def crack_path(x, y, bin_width, y_range=None):
     """Crack path from broken-bond (or event) positions.
 
