@@ -31,6 +31,15 @@
 
 using namespace LAMMPS_NS;
 
+namespace {
+// FixBondHistory keeps its "bond list values are newer than the atoms' copies" flag
+// protected; a pointer to the member, formed in a derived class, is the standard way to
+// reach it (the class is never instantiated)
+struct BondHistoryAccess : public FixBondHistory {
+  static int FixBondHistory::*updated_flag() { return &BondHistoryAccess::updated_bond_flag; }
+};
+}    // namespace
+
 BondBPMEvolving::BondBPMEvolving(LAMMPS *_lmp) :
     BondBPM(_lmp), thickness(0.0), dim(3), nstate(0), id_fix_events(nullptr),
     fix_events(nullptr), events_every(0), damage_flag(0), index_damage(-1), id_fix_damage(nullptr),
@@ -191,6 +200,15 @@ void BondBPMEvolving::init_style()
   }
   check_restart_history();
 
+  // write_restart and write_data call init, then migrate atoms (comm->exchange, which
+  // renumbers local atoms), and only then let FixBondHistory copy the bond list's values
+  // to the atoms -- through the bond list of the last neighbour build, whose indices the
+  // migration made stale: bonds of migrated atoms were written with other bonds' or old
+  // values.  The atoms' copies are current when this style synced them at this step (the
+  // last step of every run does): then the bond list's copy is not needed, and skipped.
+  if (fix_bond_history && fix_bond_history->stored_flag && synced_step == update->ntimestep)
+    fix_bond_history->*BondHistoryAccess::updated_flag() = 0;
+
   if (field_flag) {
     if (!id_fix_field) error->all(FLERR, "Bond style {}: field without a fix ID", label());
     auto *ifix = modify->get_fix_by_id(id_fix_field);
@@ -228,7 +246,10 @@ void BondBPMEvolving::compute(int eflag, int vflag)
   // clears FixBondHistory's "updated" flag): then keep it current every step.
   // single() refreshes it on demand (sync_all_history), except under bond_style
   // hybrid, whose sub-list of bonds exists only inside compute(): sync every step.
-  const int sync_every_step = hybrid_flag || output->last_restart >= neighbor->lastcall;
+  // Also on the last step of every run, so that the atoms' copies are current between
+  // runs (write_restart, write_data: see init_style).
+  const int sync_every_step = hybrid_flag || output->last_restart >= neighbor->lastcall ||
+      update->ntimestep == update->endstep;
   synced_step = -1;
 
   Kinematics k;
@@ -277,8 +298,11 @@ int BondBPMEvolving::fetch_history(int &i, int &j, double *h)
 {
   if (synced_step != update->ntimestep && !hybrid_flag) sync_all_history();
   order(i, j);
-  int m = find_history(i, j), owner = i;
-  if (m < 0) {
+  // only a local atom's copy is current (ghost atoms carry no bond arrays of their own:
+  // their slots may hold those of an atom that was there before)
+  const int nlocal = atom->nlocal;
+  int m = i < nlocal ? find_history(i, j) : -1, owner = i;
+  if (m < 0 && j < nlocal) {
     m = find_history(j, i);
     owner = j;
   }

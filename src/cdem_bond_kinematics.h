@@ -48,22 +48,25 @@ inline void increments_3d(const double *n_old, const double *n, double d1, doubl
 {
   double nm[3] = {n_old[0] + n[0], n_old[1] + n[1], n_old[2] + n[2]};
   scale(1.0 / norm(nm), nm);
-  double phi[3];
-  cross(n_old, n, phi);
-  const double sphi = norm(phi);
-  if (sphi > 0.0) scale(angle_over_sin(sphi, dot(n_old, n)), phi);
+  // k = n_old x n and c = n_old . n serve the bond-line rotation and the frame update
+  double k[3];
+  cross(n_old, n, k);
+  const double c = dot(n_old, n);
+  const double s2 = dot(k, k);
+  const double aos = s2 > 0.0 ? angle_over_sin_sq(s2, c) : 1.0;
+  const double phi[3] = {aos * k[0], aos * k[1], aos * k[2]};
   double a[3];
-  for (int c = 0; c < 3; c++) a[c] = d1 * (phi[c] - th1[c]) + d2 * (phi[c] - th2[c]);
+  for (int d = 0; d < 3; d++) a[d] = d1 * (phi[d] - th1[d]) + d2 * (phi[d] - th2[d]);
   cross(a, nm, inc.dus);
   const double dth[3] = {th2[0] - th1[0], th2[1] - th1[1], th2[2] - th1[2]};
   inc.dtht = dot(dth, nm);
-  for (int c = 0; c < 3; c++) inc.dthb[c] = dth[c] - inc.dtht * nm[c];
+  for (int d = 0; d < 3; d++) inc.dthb[d] = dth[d] - inc.dtht * nm[d];
   inc.twist = 0.5 * (dot(th1, nm) + dot(th2, nm));
   // the increments, taken in the mid plane, join the stored vectors in the new plane
   const FrameRotation half = frame_rotation(nm, n, 0.0);
   half.apply(inc.dus);
   half.apply(inc.dthb);
-  frame = frame_rotation(n_old, n, inc.twist);
+  frame = frame_rotation_kc(k, c, n, inc.twist);
 }
 
 inline void carry_3d(const FrameRotation &frame, const double *n, double *v)

@@ -87,6 +87,14 @@ inline double angle_over_sin(double s, double c)
   return std::atan2(s, c) / s;
 }
 
+/* The same from s^2 (no square root on the usual path, where the series needs only s^2). */
+inline double angle_over_sin_sq(double s2, double c)
+{
+  if (s2 < 1e-6 && c > 0.0) return 1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0));
+  const double s = std::sqrt(s2);
+  return std::atan2(s, c) / s;
+}
+
 /* cos and sin of a rotation angle; Taylor series below 1e-3 rad (truncation errors
    t^6/720 and t^7/5040: < 2e-21), else the library functions. */
 inline void cos_sin(double t, double &c, double &s)
@@ -151,23 +159,47 @@ struct FrameRotation {
   double k[3], c, f;      // n_old x n_new, n_old . n_new, 1 / (1 + c)
   double u[3], ct, st;    // twist axis n_new, cos and sin of the twist
   bool twist;
+  // (written with scalar temporaries: the same operations in the same order as with
+  // cross() and dot(), but no partial reads of vectors just stored, which stalled the
+  // store-to-load forwarding of the CPU on the 3D bond's hot path)
   void apply(double *v) const
   {
-    double kxv[3];
-    cross(k, v, kxv);
-    const double fkv = f * dot(k, v);
-    double w[3];
-    for (int d = 0; d < 3; d++) w[d] = c * v[d] + kxv[d] + fkv * k[d];
-    if (!twist) {
-      copy(w, v);
-      return;
+    const double v0 = v[0], v1 = v[1], v2 = v[2];
+    const double fkv = f * (k[0] * v0 + k[1] * v1 + k[2] * v2);
+    double w0 = c * v0 + (k[1] * v2 - k[2] * v1) + fkv * k[0];
+    double w1 = c * v1 + (k[2] * v0 - k[0] * v2) + fkv * k[1];
+    double w2 = c * v2 + (k[0] * v1 - k[1] * v0) + fkv * k[2];
+    if (twist) {
+      const double uw = (1.0 - ct) * (u[0] * w0 + u[1] * w1 + u[2] * w2);
+      const double x0 = ct * w0 + st * (u[1] * w2 - u[2] * w1) + uw * u[0];
+      const double x1 = ct * w1 + st * (u[2] * w0 - u[0] * w2) + uw * u[1];
+      const double x2 = ct * w2 + st * (u[0] * w1 - u[1] * w0) + uw * u[2];
+      w0 = x0;
+      w1 = x1;
+      w2 = x2;
     }
-    double uxw[3];
-    cross(u, w, uxw);
-    const double uw = (1.0 - ct) * dot(u, w);
-    for (int d = 0; d < 3; d++) v[d] = ct * w[d] + st * uxw[d] + uw * u[d];
+    v[0] = w0;
+    v[1] = w1;
+    v[2] = w2;
   }
 };
+
+// from k = n_old x n_new and c = n_old . n_new when the caller has them already
+inline FrameRotation frame_rotation_kc(const double *k, double c, const double *n_new, double twist)
+{
+  FrameRotation R;
+  copy(k, R.k);
+  R.c = c;
+  R.f = R.c > -1.0 ? 1.0 / (1.0 + R.c) : 0.0;
+  copy(n_new, R.u);
+  R.twist = twist != 0.0;
+  if (R.twist) cos_sin(twist, R.ct, R.st);
+  else {
+    R.ct = 1.0;
+    R.st = 0.0;
+  }
+  return R;
+}
 
 inline FrameRotation frame_rotation(const double *n_old, const double *n_new, double twist)
 {

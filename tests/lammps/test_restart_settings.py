@@ -131,5 +131,55 @@ class OlderRestartFile(ct.LammpsTestCase):
         self.assertIn("Bond coeffs are not set", err)
 
 
+class RestartAfterMigration(ct.LammpsTestCase):
+    """write_restart between runs migrates atoms (comm->exchange) before FixBondHistory
+    copies the bond states to them through the bond list of the last neighbour build:
+    the bonds of migrated atoms must still be written with their current state.  A
+    two-phase lattice on 2 ranks drifts across the rank boundary (x = centre, 0.9 mm)
+    while it is sheared, without a neighbour rebuild (skin 3 mm); the shear forces |F_s|
+    after read_restart must equal those of the same run dumped at the same step (before
+    the fix: the migrated atoms' bonds came back with the shear of the last neighbour
+    build, zero, 64 of 793 bonds here), the same run on 1 rank being the reference."""
+
+    def test_bond_state_of_migrated_atoms(self):
+        for style in ("bpm/parallel", "bpm/softening"):
+            head = sp.lattice(style, nx=24, ny=12, two_phase=True)
+            dt = 0.2 * (sp.mass() / 30.1e9) ** 0.5
+            col = "b2" if style == "bpm/parallel" else "b3"
+            computes = f"compute bl all bond/local {col}\ncompute pl all property/local batom1 batom2\n"
+            dump = "write_dump all local {f} c_pl[1] c_pl[2] c_bl modify format float %.17g\n"
+            run = head + f"""
+neighbor 3e-3 bin
+comm_modify vel yes cutoff 8e-3
+neigh_modify delay 0 every 1 check yes
+timestep {dt}
+fix 1 all nve/noforce
+variable vx atom 20.0+5.0*(y-0.005)
+velocity all set v_vx 0 0 units box
+""" + computes + """run 1000
+"""
+            w = os.path.join(self.work, style.replace("/", "_"))
+            log = ct.run(run + "write_restart state.rst\n", os.path.join(w, "a"), np_=2)
+            self.assertIn("Neighbor list builds = 0", log)
+            # the reference: the same run on 1 rank (no migration), dumped at the same step
+            ct.run(run + dump.format(f="direct.txt"), os.path.join(w, "b"), np_=1)
+            rst = os.path.join(w, "a", "state.rst")
+            ct.run(f"read_restart {rst}\ncomm_modify vel yes cutoff 8e-3\n" + computes + "run 0\n"
+                   + dump.format(f="restarted.txt"), os.path.join(w, "a"), np_=2)
+
+            def load(path):
+                d = ct.read_dump_local(path)
+                k = list(d)
+                return {(int(min(a, b)), int(max(a, b))): v for a, b, v in zip(d[k[0]], d[k[1]], d[k[2]])}
+
+            a = load(os.path.join(w, "b", "direct.txt"))
+            b = load(os.path.join(w, "a", "restarted.txt"))
+            self.assertEqual(set(a), set(b))
+            fs = np.array(list(a.values()))
+            self.assertGreater(np.sum(fs > 0), len(fs) / 2, "the shear must load most bonds")
+            bad = [k for k in a if abs(a[k] - b[k]) > 1e-9 * max(abs(a[k]), 1e-30)]
+            self.assertEqual(bad, [], "%s: %d of %d bonds changed by the restart" % (style, len(bad), len(a)))
+
+
 if __name__ == "__main__":
     unittest.main()

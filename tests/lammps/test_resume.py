@@ -99,6 +99,27 @@ class Resume(ct.LammpsTestCase):
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.1.restart")))
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.2.restart")))
 
+    def test_adaptive_rate_before_and_after_its_switch(self):
+        # -var rate adaptive switches at step 4500 here (force 0.5 x P_exp): a checkpoint
+        # before the switch must carry the stiffness ring of the last checks, one after it
+        # the switch state (time, displacement, velocity), else the resumed platen jumps
+        v = dict(restart_every=K, rate="adaptive")
+        ref = os.path.join(self.work, "ref")
+        log = run_deck("beam/in.beam", self.work, data=self.data, outdir=ref, vplaten=0.01, **v)
+        self.assertIn("adaptive rate: switch", log)
+        self.assertIn("force_below", results(ref)["stop_reason"])
+        for cap, ck in ((3500, 2000), (9000, 8000)):
+            out = os.path.join(self.work, "run%d" % cap)
+            run_deck("beam/in.beam", self.work, data=self.data, outdir=out, vplaten=0.01,
+                     maxsteps=cap, **v)
+            self.assertEqual(ck_step(out), ck)
+            run_deck("beam/in.beam", self.work, data=self.data, outdir=out, vplaten=0.01,
+                     resume=1, maxsteps=1000000000, **v)
+            self.assertEqual(rows(ref), rows(out), "resumed at %d" % ck)
+            ra, rb = results(ref), results(out)
+            ra.pop("wall_s"), rb.pop("wall_s")
+            self.assertEqual(ra, rb)
+
     def test_two_ranks_killed_and_resumed_by_run_beam(self):
         ref, out = os.path.join(self.work, "ref"), os.path.join(self.work, "run")
         v = {"maxsteps": 11000}    # past the peak (about step 10500); kept by the checkpoint

@@ -88,6 +88,7 @@ TEST(FrameUpdate, SmallAngleSeriesEqualLibrary)
   for (double t = 1e-12; t < 2e-2; t *= 1.37) {
     const double s = std::sin(t), c = std::cos(t);
     EXPECT_NEAR(cdem::angle_over_sin(s, c), std::atan2(s, c) / s, 4e-16) << "t = " << t;
+    EXPECT_NEAR(cdem::angle_over_sin_sq(s * s, c), std::atan2(s, c) / s, 4e-16) << "t = " << t;
     double cs, sn;
     cdem::cos_sin(t, cs, sn);
     EXPECT_NEAR(cs, std::cos(t), 2e-16) << "t = " << t;
@@ -98,6 +99,23 @@ TEST(FrameUpdate, SmallAngleSeriesEqualLibrary)
   // large angles and the obtuse side take the library path
   EXPECT_DOUBLE_EQ(cdem::angle_over_sin(std::sin(2.5), std::cos(2.5)), 2.5 / std::sin(2.5));
   EXPECT_DOUBLE_EQ(cdem::angle_over_sin(1e-4, -1.0), std::atan2(1e-4, -1.0) / 1e-4);
+  EXPECT_DOUBLE_EQ(cdem::angle_over_sin_sq(1e-8, -1.0), std::atan2(1e-4, -1.0) / 1e-4);
+  EXPECT_DOUBLE_EQ(cdem::angle_over_sin_sq(std::sin(2.5) * std::sin(2.5), std::cos(2.5)),
+                   2.5 / std::sin(2.5));
+}
+
+// the frame update from a precomputed k = n_old x n_new and c = n_old . n_new is the same
+// rotation, bit for bit
+TEST(FrameUpdate, FromCrossAndDotEqualsFromNormals)
+{
+  double n0[3] = {0.6, 0.0, 0.8}, n1[3] = {0.0, 0.6, 0.8}, k[3];
+  cdem::cross(n0, n1, k);
+  for (double twist : {0.0, 0.3, -2.0, 1e-7}) {
+    double v[3] = {0.8, 0.1, -0.6}, w[3] = {0.8, 0.1, -0.6};
+    cdem::frame_rotation(n0, n1, twist).apply(v);
+    cdem::frame_rotation_kc(k, cdem::dot(n0, n1), n1, twist).apply(w);
+    for (int c = 0; c < 3; c++) EXPECT_EQ(v[c], w[c]);
+  }
 }
 
 // The 2D specialisation of the bond kinematics (all vectors in the xy plane, rotations
