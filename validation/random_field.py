@@ -46,8 +46,8 @@ def seeds(text):
     return out
 
 
-def one_run(job):
-    size, seed, params, a = job
+def specimen(size, seed, a):
+    """The specimen of a size and seed (generated once, before the runs start)."""
     res = "r%g-%g" % (a.rmin * 1e3, a.rmax * 1e3)
     spec_dir = os.path.join(a.out, "specimens")
     os.makedirs(spec_dir, exist_ok=True)
@@ -56,6 +56,12 @@ def one_run(job):
         subprocess.run([PY, os.path.join(RUN_ROOT, "tools", "generate"), "beam", "--size", size,
                         "--material", "C10", "--rmin", repr(a.rmin), "--rmax", repr(a.rmax),
                         "--seed", str(seed), "-q", "-o", spec], check=True)
+    return spec, res
+
+
+def one_run(job):
+    size, seed, params, a = job
+    spec, res = specimen(size, seed, a)
     tag = "det" if params == "study" else "rf"
     outdir = os.path.join(a.out, "%s_%s_%s_s%d" % (size, res, tag, seed))
     os.makedirs(outdir, exist_ok=True)
@@ -82,6 +88,8 @@ def cmd_run(a):
     params = "random:%g:%g" % (a.cov, a.length)
     kinds = {"random": [params], "study": ["study"], "both": ["study", params]}[a.only]
     jobs = [(size, s, p, a) for size in a.sizes.split(",") for s in seeds(a.seeds) for p in kinds]
+    for size, s, _, _ in jobs:    # specimens first: two runs of a seed must not both make it
+        specimen(size, s, a)
     with ThreadPoolExecutor(max_workers=a.jobs) as ex:
         for msg in ex.map(one_run, jobs):
             print(msg, flush=True)
