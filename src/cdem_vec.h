@@ -203,18 +203,9 @@ inline FrameRotation frame_rotation_kc(const double *k, double c, const double *
 
 inline FrameRotation frame_rotation(const double *n_old, const double *n_new, double twist)
 {
-  FrameRotation R;
-  cross(n_old, n_new, R.k);
-  R.c = dot(n_old, n_new);
-  R.f = R.c > -1.0 ? 1.0 / (1.0 + R.c) : 0.0;
-  copy(n_new, R.u);
-  R.twist = twist != 0.0;
-  if (R.twist) cos_sin(twist, R.ct, R.st);
-  else {
-    R.ct = 1.0;
-    R.st = 0.0;
-  }
-  return R;
+  double k[3];
+  cross(n_old, n_new, k);
+  return frame_rotation_kc(k, dot(n_old, n_new), n_new, twist);
 }
 
 }    // namespace cdem
