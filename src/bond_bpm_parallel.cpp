@@ -145,12 +145,19 @@ double BondBPMParallel::normal_stiffness(int type, int i1, int i2) const
   return g.kn * g.A;
 }
 
-void BondBPMParallel::init_state(int type, int i1, int i2, double mult, double *state)
+cdem::ParallelBondParams BondBPMParallel::scaled_params(int type, double mult) const
 {
+  // a strength field scales this bond's sigma_t and C (a copy of the type's parameters)
   cdem::ParallelBondParams p = params[type];
   p.sigma_t *= mult;
   p.C *= mult;
-  cdem::init_state(p, section(type, i1, i2), *reinterpret_cast<ParallelBondState *>(state));
+  return p;
+}
+
+void BondBPMParallel::init_state(int type, int i1, int i2, double mult, double *state)
+{
+  cdem::init_state(scaled_params(type, mult), section(type, i1, i2),
+                   *reinterpret_cast<ParallelBondState *>(state));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -160,16 +167,7 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
 {
   const cdem::ParallelBondSection g = section(type, i1, i2);
   auto *s = reinterpret_cast<ParallelBondState *>(h + H_STATE);
-  // a strength field scales this bond's sigma_t and C (a copy of the type's parameters;
-  // without a field the type's own are used)
-  const double mult = strength_multiplier(h);
-  cdem::ParallelBondParams scaled;
-  if (mult != 1.0) {
-    scaled = params[type];
-    scaled.sigma_t *= mult;
-    scaled.C *= mult;
-  }
-  const cdem::ParallelBondParams &p = mult != 1.0 ? scaled : params[type];
+  const double mult = strength_multiplier(h);    // 1 without a field: the type's own
   if (k.increments) {
     carry(k, s->fs);
     if (moments) carry(k, s->mb);
@@ -182,7 +180,9 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
     inc.dthb[c] = k.dthb[c];
   }
   inc.dtht = k.dtht;
-  const cdem::ParallelBondOutcome out = cdem::update(p, g, *s, inc, moments);
+  const cdem::ParallelBondOutcome out =
+      mult == 1.0 ? cdem::update(params[type], g, *s, inc, moments)
+                  : cdem::update(scaled_params(type, mult), g, *s, inc, moments);
 
   if (out.broke) {
     record_event(i1, i2, k.xc, out.mode == cdem::FAIL_TENSION ? EV_TENSION : EV_SHEAR,

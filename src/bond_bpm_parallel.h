@@ -45,6 +45,7 @@ class BondBPMParallel : public BondBPMEvolving {
   void unpack_coeffs(int, const int *, const double *) override;
   double normal_stiffness(int type, int i1, int i2) const override;
   cdem::ParallelBondSection section(int type, int i1, int i2) const;    // cdem::make_section of a bond
+  cdem::ParallelBondParams scaled_params(int type, double mult) const;    // strengths x mult
   void init_state(int type, int i1, int i2, double mult, double *state) override;
   int bond_step(int type, int i1, int i2, const Kinematics &k, double *h, int eflag) override;
 };
