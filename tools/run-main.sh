@@ -3,6 +3,7 @@
 #
 #   bash tools/run-main.sh                 # default: coarse resolution, see doc/examples.md
 #   bash tools/run-main.sh --full          # the study's resolution, radii 0.25-0.5 mm (71 886 disks for D1, ~2 h)
+#   bash tools/run-main.sh --study         # the study's procedure: its radii in a band, walls (~1 h)
 #   bash tools/run-main.sh --rmin 0.5e-3 --rmax 1e-3 --vplaten 0.01 --out out/main_r05
 #   bash tools/run-main.sh --bond softening --material C10   # exponential-softening bond
 #   bash tools/run-main.sh -- -var gravity 1 -var damping 0.7  # extra deck variables
@@ -14,6 +15,11 @@
 # Options:
 #   --out DIR        output folder (default out/main, or out/main_full with --full)
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
+#   --study          the study's procedure as validation/reproduction.md runs it: radii
+#                    0.25-0.5 mm, volume-uniform, only in the band on the ligament (--band
+#                    auto; 0.5-1 mm outside), -var protocol study (flat rigid-wall supports,
+#                    0.002 m/s), adaptive rate, checkpoints every 50 000 steps; D1: 42 030
+#                    disks, 431 000 steps, 3601 s on 2 ranks, P_max 4.82 kN (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --vplaten V      platen velocity (m/s; default 0.002, the study's)
 #   --rate adaptive|constant  loading rate (default adaptive: 5 x vplaten while the beam is
@@ -26,11 +32,14 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.002; rate=adaptive; size=D1; material=C10; bond=parallel
-seed=1; np=2; build=1; extra=()
+seed=1; np=2; build=1; extra=(); gen=(); study=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --full) full=1; rmin=0.25e-3; rmax=0.5e-3; shift ;;
+    --study) full=2; rmin=0.25e-3; rmax=0.5e-3
+             gen=(--radius-dist volume --band auto --coarse-rmin 0.5e-3 --coarse-rmax 1e-3)
+             study=(-var protocol study -var restart_every 50000); shift ;;
     --rmin) rmin=$2; shift 2 ;;
     --rmax) rmax=$2; shift 2 ;;
     --vplaten) vplaten=$2; shift 2 ;;
@@ -42,12 +51,12 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
 if [ -z "$out" ]; then
-  if [ $full = 1 ]; then out=out/main_full; else out=out/main; fi
+  case $full in 1) out=out/main_full ;; 2) out=out/main_study ;; *) out=out/main ;; esac
 fi
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
@@ -67,7 +76,7 @@ LMP=$($PY -m cdem.run --find-lmp) || exit 1
 spec="$out/specimen/${size}_${material}"
 echo "[main] generating the $size $material beam, radii $rmin-$rmax m, seed $seed -> $spec.data"
 $PY tools/generate beam --size "$size" --material "$material" --rmin "$rmin" --rmax "$rmax" \
-    --seed "$seed" -q -o "$spec"
+    --seed "$seed" "${gen[@]}" -q -o "$spec"
 natoms=$(sed -n 's/^variable natoms equal //p' "$spec.vars")
 echo "[main] $natoms particles, $(sed -n 's/^variable nbonds equal //p' "$spec.vars") bonds"
 
@@ -77,7 +86,7 @@ rc=0
 $PY -m cdem.run --np "$np" --log "$out/log.lammps" --stdout "$out/stdout.txt" \
     --command-file "$out/command.txt" --progress "[main] " examples/beam/in.beam -- \
     -var root "$root" -var data "$spec" -var material "$material" -var bond "$bond" \
-    -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" "${extra[@]}" || rc=$?
+    -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" "${study[@]}" "${extra[@]}" || rc=$?
 grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null > "$out/qs_warnings.txt" || true
 if [ $rc != 0 ]; then
   echo "[main] LAMMPS failed: see $out/log.lammps and $out/stdout.txt" >&2

@@ -4,15 +4,17 @@ C10 beams over several layout seeds, with and without a correlated strength fiel
 
     validation/random_field.py run   --sizes D1 --seeds 1-5 [--cov 0.15 --length 0.01]
                                      [--rmin 1e-3 --rmax 2e-3] [--vplaten 0.01] [--jobs 2]
+                                     [--band W --coarse-rmin R --coarse-rmax R]
     validation/random_field.py table    # -> validation/random_field.csv, random_field.png
 
 `run` generates each specimen (tools/generate beam --size S --material C10 --rmin --rmax
---seed N), runs examples/beam/in.beam on it once deterministic (params `study`) and once
+--seed N; with --band the fine radii only in a band of width W on the notch, coarser
+outside, tools/generate's nested fill), runs examples/beam/in.beam on it once deterministic (params `study`) and once
 with the field (params `random:<cov>:<length>`, field seed = layout seed), one 1-rank
 LAMMPS process per run, `--jobs` at a time, and records each run as a row of
 validation/predictions.csv (tools/postprocess row: P_max, sigma_N, CMOD at peak, FPZ
 from the events, failures, wall time, the command).  `--only random|study` runs one kind.
-`table` groups the rows by size and params (same resolution and protocol): number of
+`table` groups the rows (of the specimens and protocols run both ways) by size and params: number of
 seeds, mean, sample sd and CoV of sigma_N and P_max, and writes the table and a plot of
 sigma_N per seed and size.
 """
@@ -49,13 +51,18 @@ def seeds(text):
 def specimen(size, seed, a):
     """The specimen of a size and seed (generated once, before the runs start)."""
     res = "r%g-%g" % (a.rmin * 1e3, a.rmax * 1e3)
+    extra = []
+    if a.band:
+        cmin, cmax = a.coarse_rmin or 2 * a.rmin, a.coarse_rmax or 2 * a.rmax
+        res += "_band%g_c%g-%g" % (a.band, cmin * 1e3, cmax * 1e3)
+        extra = ["--band", repr(a.band), "--coarse-rmin", repr(cmin), "--coarse-rmax", repr(cmax)]
     spec_dir = os.path.join(a.out, "specimens")
     os.makedirs(spec_dir, exist_ok=True)
     spec = os.path.join(spec_dir, "%s_C10_%s_s%d" % (size, res, seed))
     if not os.path.exists(spec + ".data"):
         subprocess.run([PY, os.path.join(RUN_ROOT, "tools", "generate"), "beam", "--size", size,
                         "--material", "C10", "--rmin", repr(a.rmin), "--rmax", repr(a.rmax),
-                        "--seed", str(seed), "-q", "-o", spec], check=True)
+                        "--seed", str(seed), "-q", "-o", spec] + extra, check=True)
     return spec, res
 
 
@@ -100,6 +107,13 @@ def cmd_table(a):
         rows = [r for r in csv.DictReader(fh) if r["material"] == "C10"
                 and r["bond"] == "parallel"
                 and (r["params"] == "study" or r["params"].startswith("random:"))]
+    # only the specimens and protocols run both ways (other rows of predictions.csv, e.g.
+    # a deterministic beam at another resolution, are not part of this comparison)
+    both = {}
+    for r in rows:
+        both.setdefault((r["size"], r["resolution"], r["protocol"]), set()).add(
+            r["params"] == "study")
+    rows = [r for r in rows if len(both[(r["size"], r["resolution"], r["protocol"])]) == 2]
     groups = {}
     for r in rows:
         groups.setdefault((r["size"], r["resolution"], r["protocol"], r["params"]), []).append(r)
@@ -125,11 +139,12 @@ def cmd_table(a):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
-    sizes = sorted({r["size"] for r in rows})
+    sizes = sorted({(r["size"], r["resolution"]) for r in rows})
     kinds = sorted({r["params"] for r in rows})
     for k, params in enumerate(kinds):
-        for i, size in enumerate(sizes):
-            g = [r for r in rows if r["size"] == size and r["params"] == params]
+        for i, (size, res) in enumerate(sizes):
+            g = [r for r in rows if (r["size"], r["resolution"]) == (size, res)
+                 and r["params"] == params]
             x = [i + (k - (len(kinds) - 1) / 2) * 0.2] * len(g)
             ax.plot(x, [float(r["sigma_N_MPa"]) for r in g], "o", mfc="none",
                     color="C%d" % k, label=params if i == 0 else None)
@@ -137,7 +152,7 @@ def cmd_table(a):
                 m = statistics.mean(float(r["sigma_N_MPa"]) for r in g)
                 ax.plot([x[0] - 0.08, x[0] + 0.08], [m, m], "-", color="C%d" % k, lw=2)
     ax.set_xticks(range(len(sizes)))
-    ax.set_xticklabels(sizes)
+    ax.set_xticklabels(["%s\n%s" % (sz, res.replace("_", " ")) for sz, res in sizes], fontsize=7)
     ax.set_ylabel("sigma_N (MPa)")
     ax.set_title("C10 beams: layout seeds, deterministic vs random strengths\n(bars: means)")
     ax.legend(fontsize=8)
@@ -157,6 +172,9 @@ def main(argv=None):
     r.add_argument("--length", type=float, default=0.01)
     r.add_argument("--rmin", type=float, default=1e-3)
     r.add_argument("--rmax", type=float, default=2e-3)
+    r.add_argument("--band", type=float, help="fine radii only in a band of this width (m)")
+    r.add_argument("--coarse-rmin", type=float, help="outside the band (default 2 rmin)")
+    r.add_argument("--coarse-rmax", type=float, help="outside the band (default 2 rmax)")
     r.add_argument("--vplaten", type=float, default=0.01)
     r.add_argument("--only", choices=("both", "random", "study"), default="both")
     r.add_argument("--jobs", type=int, default=2)

@@ -7,6 +7,7 @@ record every run.
     validation/reproduce.py run  --procedure NAME [--tests a,b] [--seeds 1,2,3] [--jobs 2]
     validation/reproduce.py table [--procedure NAME ...]   # -> validation/reproduction.csv
     validation/reproduce.py plot --procedure NAME [...] [--seed 1]   # -> validation/*.png
+    validation/reproduce.py poisson [--procedure NAME ...]  # -> validation/poisson_vs_load.csv
 
 A procedure is a named set of generator options (PROCEDURES below) plus the deck's
 protocol; `run` appends one row per run and quantity to validation/reproduction_runs.csv
@@ -33,7 +34,7 @@ RUN_ROOT = os.environ.get("CDEM_RUN_ROOT", ROOT)
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 from cdem import run as lmprun  # noqa: E402
 from cdem.errors import InputError  # noqa: E402
-from cdem.post import derive, lammps_io  # noqa: E402
+from cdem.post import analysis, derive, lammps_io  # noqa: E402
 
 PY = "/usr/bin/python3"
 RUNS_CSV = os.path.join(HERE, "reproduction_runs.csv")
@@ -323,6 +324,55 @@ def cmd_plot(a):
     return 0
 
 
+POISSON_CSV = os.path.join(HERE, "poisson_vs_load.csv")
+POISSON_FRACS = (0.2, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+
+
+def cmd_poisson(a):
+    """Poisson's ratio of the compression runs against the load level where it is read:
+    the chord of the mid-height gauges (lateral over axial strain) from axial strain 5e-5
+    to each fraction of the peak on the rising branch (the decks report 0.4), per run ->
+    validation/poisson_vs_load.csv; mean and sd over the seeds on stdout."""
+    rows = []
+    for proc in sorted(os.listdir(a.out)):
+        if a.procedure and proc not in a.procedure:
+            continue
+        for t in sorted(TESTS):
+            if TESTS[t]["deck"] != "calibration/in.compression":
+                continue
+            for seed in range(1, 100):
+                d = os.path.join(a.out, proc, f"{t}_s{seed}")
+                if not os.path.exists(os.path.join(d, "results.txt")):
+                    continue
+                c = lammps_io.read_columns(os.path.join(d, "curve.txt"))
+                m = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
+                W, b, Lg = (float(m[k]) for k in ("W", "b", "L_gauge"))
+                stress = c["force"] / (W * b)
+                eps, lat = c["gauge"] / Lg, -c["lat"] / W
+                for f in POISSON_FRACS:
+                    try:
+                        nu = analysis.poisson_ratio(eps, lat, stress, frac2=f)
+                    except ValueError:
+                        continue
+                    rows.append(dict(procedure=proc, test=t, seed=seed, fraction_of_peak=f,
+                                     poisson="%.4f" % nu))
+    if not rows:
+        raise SystemExit("no finished compression runs under " + a.out)
+    with open(POISSON_CSV, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["procedure"], r["test"], r["fraction_of_peak"]), []).append(
+            float(r["poisson"]))
+    for (proc, t, f), v in sorted(groups.items()):
+        sd = statistics.stdev(v) if len(v) > 1 else float("nan")
+        print(f"{proc:18s} {t:30s} chord to {f:.1f} x peak: {statistics.mean(v):.3f} +- {sd:.3f} (n {len(v)})")
+    print(POISSON_CSV)
+    return 0
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -343,8 +393,11 @@ def main(argv=None):
     g.add_argument("--procedure", action="append", required=True)
     g.add_argument("--seed", type=int, default=1)
     g.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
+    q = sub.add_parser("poisson")
+    q.add_argument("--procedure", action="append")
+    q.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
     a = p.parse_args(argv)
-    return {"run": cmd_run, "table": cmd_table, "plot": cmd_plot}[a.cmd](a)
+    return {"run": cmd_run, "table": cmd_table, "plot": cmd_plot, "poisson": cmd_poisson}[a.cmd](a)
 
 
 if __name__ == "__main__":

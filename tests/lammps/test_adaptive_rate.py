@@ -115,9 +115,29 @@ class AdaptiveRate(ct.LammpsTestCase):
         da, fa = averaged(ada)
         self.assertLess(abs(fa[-1] - np.interp(da[-1], dc, fc)) / fc[-1], 0.01)
 
+    def test_eta_prior_expects_the_last_step(self):
+        # below F_arm the ETA takes the prior stiffness eta_kprior x E x b; with the elastic
+        # prism's end beyond dmax the expected end is the displacement cap, reached at a
+        # step the deck knows exactly (the start ramp included), so every "(prior)" line
+        # must name the final step to within one check interval
+        out, log = self.run_prism("prior", eta_kprior=0.01)
+        stop = re.search(r"concrete-dem tpb: stopped \((\S+)\) at step (\d+)", log)
+        self.assertIsNotNone(stop)
+        self.assertIn("displacement_cap", stop.group(1))
+        last = int(stop.group(2))
+        prior = [int(n) for n in re.findall(r"\(prior\) end_step (\d+)", log)]
+        self.assertGreaterEqual(len(prior), 3, "prior estimates before F_arm")
+        for n in prior:
+            self.assertLessEqual(abs(n - last), ELASTIC["ncheck"], "expected end step")
+        # without a prior (the prism has no notch: default 0) the same lines are the bound
+        _, log0 = self.run_prism("noprior", maxsteps=2000)
+        self.assertNotIn("(prior)", log0)
+        self.assertIn("(to_dmax)", log0)
+
     def test_bad_values_refused(self):
         for kw, word in ((dict(rate="fast"), "rate fast"), (dict(rate="adaptive", kfrac=1.5), "kfrac (1.5)"),
-                         (dict(rate="adaptive", vfast=0.001), "vfast (0.001)")):
+                         (dict(rate="adaptive", vfast=0.001), "vfast (0.001)"),
+                         (dict(eta_kprior=-1), "eta_kprior -1")):
             with self.assertRaises(ct.LammpsError) as e:
                 self.run_prism("bad", maxsteps=10, **kw)
             self.assertIn(word, str(e.exception))
