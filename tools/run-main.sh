@@ -13,7 +13,8 @@
 # derived peak_force (examples/calibration/derive.py bending), then tools/postprocess curve
 # and events on the output folder.  Prints where the results are.
 # Options:
-#   --out DIR        output folder (default out/main, or out/main_full with --full)
+#   --out DIR        output folder (default out/main; out/main_full with --full,
+#                    out/main_study with --study)
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
 #   --study          the study's procedure as validation/reproduction.md runs it: radii
 #                    0.25-0.5 mm, volume-uniform, only in the band on the ligament (--band
@@ -51,7 +52,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,31p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
