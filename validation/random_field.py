@@ -5,7 +5,8 @@ C10 beams over several layout seeds, with and without a correlated strength fiel
     validation/random_field.py run   --sizes D1 --seeds 1-5 [--cov 0.15 --length 0.01]
                                      [--rmin 1e-3 --rmax 2e-3] [--vplaten 0.01] [--jobs 2]
                                      [--band W --coarse-rmin R --coarse-rmax R]
-    validation/random_field.py table    # -> validation/random_field.csv, random_field.png
+    validation/random_field.py table    # -> validation/random_field.csv, random_field.png,
+                                        #    random_field_sizes.csv
 
 `run` generates each specimen (tools/generate beam --size S --material C10 --rmin --rmax
 --seed N; with --band the fine radii only in a band of width W on the notch, coarser
@@ -16,7 +17,8 @@ validation/predictions.csv (tools/postprocess row: P_max, sigma_N, CMOD at peak,
 from the events, failures, wall time, the command).  `--only random|study` runs one kind.
 `table` groups the rows (of the specimens and protocols run both ways) by size and params: number of
 seeds, mean, sample sd and CoV of sigma_N and P_max, and writes the table and a plot of
-sigma_N per seed and size.
+sigma_N per seed and size; and, per params, the slope of log sigma_N against log D over all
+seeds and sizes (random_field_sizes.csv).
 """
 import argparse
 import csv
@@ -38,6 +40,7 @@ PY = "/usr/bin/python3"
 PRED_CSV = os.path.join(HERE, "predictions.csv")
 TABLE_CSV = os.path.join(HERE, "random_field.csv")
 PLOT = os.path.join(HERE, "random_field.png")
+SIZES_CSV = os.path.join(HERE, "random_field_sizes.csv")
 
 
 def seeds(text):
@@ -102,6 +105,30 @@ def cmd_run(a):
             print(msg, flush=True)
 
 
+def size_trend(rows):
+    """Per params: least-squares slope of log sigma_N against log D over every seed's row
+    (of the sizes run both ways), with its standard error and 95 % interval (scipy's
+    linregress, Student t).  The deterministic and the field slopes differ by the
+    statistical part of the size effect."""
+    import numpy as np
+    from scipy import stats
+    from cdem.generate.specimen import BEAMS
+    out = []
+    for params in sorted({r["params"] for r in rows}):
+        g = [r for r in rows if r["params"] == params]
+        sizes = sorted({r["size"] for r in g})
+        if len(sizes) < 2:
+            continue
+        x = np.log([BEAMS[r["size"]]["D"] for r in g])
+        y = np.log([float(r["sigma_N_MPa"]) for r in g])
+        fit = stats.linregress(x, y)
+        half = stats.t.ppf(0.975, len(g) - 2) * fit.stderr
+        out.append({"params": params, "sizes": " ".join(sizes), "n": len(g),
+                    "slope": "%.4f" % fit.slope, "slope_se": "%.4f" % fit.stderr,
+                    "slope_ci95": "%.4f %.4f" % (fit.slope - half, fit.slope + half)})
+    return out
+
+
 def cmd_table(a):
     with open(a.csv, newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["material"] == "C10"
@@ -135,6 +162,14 @@ def cmd_table(a):
         w.writerows(out)
     for r in out:
         print(", ".join("%s=%s" % kv for kv in r.items()))
+    trend = size_trend(rows)
+    if trend:
+        with open(a.sizes, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(trend[0]), lineterminator="\n")
+            w.writeheader()
+            w.writerows(trend)
+        for r in trend:
+            print(", ".join("%s=%s" % kv for kv in r.items()))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -185,6 +220,7 @@ def main(argv=None):
     t.add_argument("--csv", default=PRED_CSV)
     t.add_argument("--table", default=TABLE_CSV)
     t.add_argument("--plot", default=PLOT)
+    t.add_argument("--sizes", default=SIZES_CSV, help="size trend per params (log-log slope)")
     a = p.parse_args(argv)
     (cmd_run if a.cmd == "run" else cmd_table)(a)
 
