@@ -105,6 +105,16 @@ def cmd_run(a):
             print(msg, flush=True)
 
 
+def write_rows(path, rows):
+    """rows (dicts of one shape) as a CSV file, and each as one line on stdout"""
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    for r in rows:
+        print(", ".join("%s=%s" % kv for kv in r.items()))
+
+
 def size_trend(rows):
     """Per params: least-squares slope of log sigma_N against log D over every seed's row
     (of the sizes run both ways), with its standard error and 95 % interval (scipy's
@@ -156,20 +166,10 @@ def cmd_table(a):
                     "P_max_mean_kN": "%.4f" % statistics.mean(P),
                     "FPZ_mean_mm": "%.1f" % statistics.mean(float(r["FPZ_mm"]) for r in g),
                     "wall_mean_s": "%.0f" % statistics.mean(float(r["wall_s"]) for r in g)})
-    with open(a.table, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(out[0]), lineterminator="\n")
-        w.writeheader()
-        w.writerows(out)
-    for r in out:
-        print(", ".join("%s=%s" % kv for kv in r.items()))
+    write_rows(a.table, out)
     trend = size_trend(rows)
     if trend:
-        with open(a.sizes, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(trend[0]), lineterminator="\n")
-            w.writeheader()
-            w.writerows(trend)
-        for r in trend:
-            print(", ".join("%s=%s" % kv for kv in r.items()))
+        write_rows(a.sizes, trend)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
