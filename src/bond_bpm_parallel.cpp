@@ -30,7 +30,7 @@ BondBPMParallel::BondBPMParallel(LAMMPS *_lmp) : BondBPMEvolving(_lmp), moments(
   nstate = ParallelBondState::size;
   nhistory = H_STATE + nstate;
   id_fix_bond_history = utils::strdup("HISTORY_BPM_PARALLEL");
-  single_extra = 7;
+  single_extra = 8;
   svector = new double[single_extra];
 }
 
@@ -205,9 +205,9 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
 }
 
 /* ----------------------------------------------------------------------
-   per-bond output for compute bond/local b1..b6:
+   per-bond output for compute bond/local b1..b8:
    fn (N, tension +), |fs| (N), |mb| (N m), status, sigma_max, tau_max (Pa),
-   strength multiplier (1 without a field)
+   strength multiplier (1 without a field), utilization (1 at failure)
 ------------------------------------------------------------------------- */
 
 double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforce)
@@ -228,5 +228,7 @@ double BondBPMParallel::single(int type, double rsq, int i, int j, double &fforc
   svector[4] = s->fn / g.A + (g.I > 0 ? params[type].beta * svector[2] * g.Rb / g.I : 0.0);
   svector[5] = svector[1] / g.A;
   svector[6] = strength_multiplier(h);
+  svector[7] = svector[6] == 1.0 ? cdem::utilization(params[type], g, *s)
+                                 : cdem::utilization(scaled_params(type, svector[6]), g, *s);
   return cdem::stored_energy(g, *s, moments);
 }

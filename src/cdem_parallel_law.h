@@ -30,6 +30,8 @@
        fn, fs            forces on j at the end of the step (copies of s.fn, s.fs;
                          0 once removed); the moments stay in s (mb, mt)
        sigma_max, tau_max, tau_c   Pa, the stresses of the strength check
+     utilization(p, g, s)  max(sigma_max / sigma_t, tau_max / tau_c) of the stored
+                         state of an intact bond (1 at failure), 0 otherwise
      Style option: moments (bool).  The adapter computes the geometry, moves
      the stored vectors fs, mb into the new bond frame (BondBPMEvolving::carry,
      cdem::frame_rotation) before calling update().
@@ -217,6 +219,22 @@ inline double shear_strength(const ParallelBondParams &p, double sigma_n)
   const double tp = p.tan_phi();
   if (sigma_n >= p.C * (p.a - 1.0) / tp) return p.a * p.C;
   return std::max(0.0, p.C + sigma_n * tp);
+}
+
+// how near an intact bond is to its strength, from its stored state: the larger of
+// sigma_max / sigma_t and tau_max / tau_c (the stresses of the strength check above), so
+// 1 at failure; 0 for a residual or broken bond (no strength left to reach).  Read by
+// compute bond/local (b8) for the loading rate that follows the specimen (rate servo).
+inline double utilization(const ParallelBondParams &p, const ParallelBondSection &g,
+                          const ParallelBondState &s)
+{
+  if (static_cast<int>(s.status) != PB_INTACT) return 0.0;
+  const double sigma_axial = s.fn / g.A;
+  const double sigma_max = sigma_axial + (g.I > 0.0 ? p.beta * norm(s.mb) * g.Rb / g.I : 0.0);
+  const double tau_max = norm(s.fs) / g.A + (g.J > 0.0 ? p.beta * std::fabs(s.mt) * g.Rb / g.J : 0.0);
+  const double tau_c = shear_strength(p, -sigma_axial);
+  const double us = tau_c > 0.0 ? tau_max / tau_c : (tau_max > 0.0 ? 1.0 : 0.0);
+  return std::max(sigma_max / p.sigma_t, us);
 }
 
 namespace detail {

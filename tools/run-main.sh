@@ -23,8 +23,10 @@
 #                    disks, 431 000 steps, 3601 s on 2 ranks, P_max 4.82 kN (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --vplaten V      platen velocity (m/s; default 0.002, the study's)
-#   --rate adaptive|constant  loading rate (default adaptive: 5 x vplaten while the beam is
-#                    elastic, then vplaten; doc/examples.md "Adaptive loading rate")
+#   --rate adaptive|servo|constant  loading rate (default adaptive: 5 x vplaten while the
+#                    beam is elastic, then vplaten; servo: 5 x vplaten whenever every bond is
+#                    far from its strength; doc/examples.md "Adaptive loading rate", "Servo
+#                    loading rate")
 #   --size D1|D2|D3  beam (default D1)     --material M02|C05|C10|C20 (default C10)
 #   --bond parallel|softening (default parallel)   --seed N (default 1)   --np N (default 2)
 #   --skip-build     do not run tools/build.sh (use the lmp already built)
@@ -52,7 +54,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,31p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done

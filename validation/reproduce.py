@@ -6,7 +6,7 @@ record every run.
 
     validation/reproduce.py run  --procedure NAME [--tests a,b] [--seeds 1,2,3] [--jobs 2]
     validation/reproduce.py table [--procedure NAME ...]   # -> validation/reproduction.csv
-    validation/reproduce.py plot --procedure NAME [...] [--seed 1]   # -> validation/*.png
+    validation/reproduce.py plot --procedure NAME [...] [--seed 1] [--tests a,b] [--png F]   # -> validation/*.png
     validation/reproduce.py poisson [--procedure NAME ...]  # -> validation/poisson_vs_load.csv
 
 A procedure is a named set of generator options (PROCEDURES below) plus the deck's
@@ -285,7 +285,7 @@ def cmd_plot(a):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     done = lambda p, t: os.path.exists(os.path.join(a.out, p, f"{t}_s{a.seed}", "results.txt"))
-    tests = [t for t in TESTS if any(done(p, t) for p in a.procedure)]
+    tests = [t for t in (a.tests.split(",") if a.tests else TESTS) if any(done(p, t) for p in a.procedure)]
     if not tests:
         raise SystemExit("no run folders to plot")
     n = len(tests)
@@ -318,7 +318,7 @@ def cmd_plot(a):
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    path = os.path.join(HERE, f"reproduction_curves_seed{a.seed}.png")
+    path = a.png or os.path.join(HERE, f"reproduction_curves_seed{a.seed}.png")
     fig.savefig(path, dpi=110)
     print(path)
     return 0
@@ -392,6 +392,8 @@ def main(argv=None):
     g = sub.add_parser("plot")
     g.add_argument("--procedure", action="append", required=True)
     g.add_argument("--seed", type=int, default=1)
+    g.add_argument("--tests", default=None, help="comma-separated: only these tests")
+    g.add_argument("--png", default=None, help="output file (default validation/reproduction_curves_seed<N>.png)")
     g.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
     q = sub.add_parser("poisson")
     q.add_argument("--procedure", action="append")

@@ -222,7 +222,8 @@ def _f(x):
 
 def external_rows():
     """Measured rows of the other benchmarks: the adaptive protocol against constant
-    0.002 m/s (bench/speed, D1 radii 0.75-1.5 mm, seeds 1-3) and the resolution series at
+    0.002 m/s (bench/speed, D1 radii 0.75-1.5 mm, seeds 1-3), the servo rate (radii 1-2 mm)
+    and the resolution series at
     0.01 m/s up to the study's radii (bench/quasistatic, seed 1)."""
     rows = []
     for path in sorted(glob.glob(os.path.join(ROOT, "bench", "speed", "adaptive*.csv"))):
@@ -238,6 +239,20 @@ def external_rows():
                                  wall_s="%.0f" % float(r["wall_s"]),
                                  wall_ratio="%.3f" % (float(r["wall_s"]) / float(r["wall_ref_s"])),
                                  mem_MB="", reference="constant v0.002 (same seed)",
+                                 source=os.path.relpath(path, ROOT)))
+    # the servo rate against constant 0.002 m/s (bench/speed/servo.csv, D1 radii 1-2 mm,
+    # seeds 1-3); wall times left out: those runs were paused and shared the cores
+    path = os.path.join(ROOT, "bench", "speed", "servo.csv")
+    if os.path.exists(path):
+        with open(path) as fh:
+            for r in csv.DictReader(fh):
+                rows.append(dict(knob="rate", setting="servo_" + r["pair"], specimen="D1 C10 r1-2",
+                                 seed=r["pair"][1:2], particles="", steps=r["steps"],
+                                 peak_kN="%.5g" % float(r["peak_kN"]),
+                                 peak_change_pct="%.2f" % float(r["peak_change_pct"]),
+                                 cmod_peak_change_pct="%.2f" % float(r["cmod_peak_change_pct"]),
+                                 wall_s="", wall_ratio="", mem_MB="",
+                                 reference="constant v0.002 (same seed, %s steps)" % r["steps_ref"],
                                  source=os.path.relpath(path, ROOT)))
     path = os.path.join(ROOT, "bench", "quasistatic", "resolution.csv")
     if os.path.exists(path):

@@ -7,7 +7,8 @@ and the log and writes one row per pair:
   peak (largest curve.txt force) and its change, CMOD at the peak and its change,
   the largest force difference along the force-CMOD curve up to the point where the
   reference has fallen to 30 % of its peak after it, over the reference peak,
-  steps and wall time of both, and the switch of the adaptive run (step, force);
+  steps and wall time of both, and the switch of the adaptive run (step, force; of a
+  servo run its first slow-down, and how often it sped up again);
 and, from the adaptive run's progress lines, the ETA printed at the first check past
 10 % of the run's wall time against the time the run really took.
 
@@ -27,7 +28,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(HERE)), "tools")
 from cdem.post import lammps_io  # noqa: E402
 
 PROG = re.compile(r"^progress: step (\d+) .* force ([0-9.eE+-]+) N peak ([0-9.eE+-]+) N .*\| wall ([0-9.]+) s ETA (-?[0-9.]+) s (\S+)")
-SWITCH = re.compile(r"adaptive rate: (?:switch \(\S+\)|tangent stiffness \S+ N/m < .*?) at step (\d+) \(force ([0-9.eE+-]+) N\)")
+SWITCH = re.compile(r"adaptive rate: (?:switch \(\S+\)|tangent stiffness \S+ N/m < .*?) at step (\d+) \(force ([0-9.eE+-]+) N\)"
+                    r"|servo rate: \S+ at step (\d+) \(force ([0-9.eE+-]+) N\)")   # (servo: the first slow-down)
+SERVO_UP = re.compile(r"servo rate: \S+ at step \d+ \(force \S+ N\): platen \S+ -> (\S+) m/s")
 
 
 def curve(d):
@@ -71,7 +74,11 @@ def compare(name, ref, test):
     dev = np.max(np.abs(np.interp(grid, c2, f2) - np.interp(grid, c1, f1))) / fr[kr]
     rr = lammps_io.read_keyvalue(os.path.join(ref, "results.txt"))
     rt = lammps_io.read_keyvalue(os.path.join(test, "results.txt"))
-    m = SWITCH.search(open(os.path.join(test, "log.lammps")).read())
+    logtext = open(os.path.join(test, "log.lammps")).read()
+    m = SWITCH.search(logtext)
+    sw = (m.group(1) or m.group(3), m.group(2) or m.group(4)) if m else None
+    vfast = float(lammps_io.read_keyvalue(os.path.join(test, "meta.txt")).get("vfast", "nan"))
+    speedups = sum(1 for v in SERVO_UP.findall(logtext) if float(v) == vfast)
     pred, total, at = eta_check(os.path.join(test, "log.lammps"))
     return dict(pair=name, ref=ref, test=test, peak_ref_kN=fr[kr] / 1e3, peak_kN=ft[kt] / 1e3,
                 peak_change_pct=100 * (ft[kt] / fr[kr] - 1),
@@ -81,7 +88,8 @@ def compare(name, ref, test):
                 steps_ref=int(rr["steps"]), steps=int(rt["steps"]),
                 step_ratio=float(rr["steps"]) / float(rt["steps"]),
                 wall_ref_s=float(rr["wall_s"]), wall_s=float(rt["wall_s"]),
-                switch_step=int(m.group(1)) if m else "", switch_force_frac=(float(m.group(2)) / ft[kt]) if m else "",
+                switch_step=int(sw[0]) if sw else "", switch_force_frac=(float(sw[1]) / ft[kt]) if sw else "",
+                speedups=speedups,
                 eta_at_s=at if at is not None else "", eta_pred_total_s=pred if pred is not None else "",
                 eta_error_pct=(100 * (pred / total - 1)) if pred else "",
                 data=(fr, cr, ft, ct, kr, er))
@@ -92,6 +100,7 @@ def main(argv=None):
     ap.add_argument("--pair", nargs=3, action="append", required=True, metavar=("NAME", "REF", "TEST"))
     ap.add_argument("--csv", default=os.path.join(HERE, "adaptive.csv"))
     ap.add_argument("--png", default=os.path.join(HERE, "adaptive.png"))
+    ap.add_argument("--label", default="adaptive", help="legend of the test runs (adaptive)")
     ap.add_argument("--command", default=" ".join(sys.argv), help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     rows = [compare(*p) for p in a.pair]
@@ -114,7 +123,7 @@ def main(argv=None):
     for ax, r in zip(axs[0], rows):
         fr, cr, ft, ct, kr, er = r["data"]
         ax.plot(1e6 * cr[:er + 1], fr[:er + 1] / 1e3, "k-", lw=1.2, label="constant (reference)")
-        ax.plot(1e6 * ct, ft / 1e3, "r--", lw=1.0, label="adaptive")
+        ax.plot(1e6 * ct, ft / 1e3, "r--", lw=1.0, label=a.label)
         ax.set_xlabel("CMOD (um)")
         ax.set_ylabel("force (kN)")
         ax.set_title("%s: peak %+.2f %%, steps / %.1f" % (r["pair"], r["peak_change_pct"], r["step_ratio"]),

@@ -34,6 +34,13 @@ def generate(prefix, *args):
     return prefix
 
 
+def small_notched_beam(name):
+    """The small notched beam of the rate and resume tests: 50 mm deep, C10, radii 1-2 mm,
+    seed 3 (about 1100 disks), generated once per name in the shared scratch folder."""
+    return generate(os.path.join(Specimens.make(), name), "beam", "--depth", "0.05",
+                    "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3", "--seed", "3")
+
+
 def run_deck(deck, workdir, np_=1, **variables):
     """Run examples/<deck> with -var root <repo> and the given variables (cwd workdir), then,
     as the drivers do, add the derived quantities to results.txt (cdem.post.derive)."""

@@ -22,7 +22,7 @@ import time
 
 import cdemtest as ct
 from cdem.post import lammps_io
-from test_examples import Specimens, generate, results, run_deck
+from test_examples import results, run_deck, small_notched_beam
 
 from cdem import beam as run_beam  # noqa: E402  (the library of tools/run_beam.py)
 
@@ -54,9 +54,7 @@ def ck_step(out):
 class Resume(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
-        cls.data = generate(os.path.join(Specimens.make(), "beam_resume"), "beam", "--depth",
-                            "0.05", "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3",
-                            "--seed", "3")
+        cls.data = small_notched_beam("beam_resume")
 
     def beam(self, out, np_=1, **v):
         return run_deck("beam/in.beam", self.work, np_=np_, data=self.data, outdir=out,
@@ -99,16 +97,15 @@ class Resume(ct.LammpsTestCase):
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.1.restart")))
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.2.restart")))
 
-    def test_adaptive_rate_before_and_after_its_switch(self):
-        # -var rate adaptive switches at step 4500 here (force 0.5 x P_exp): a checkpoint
-        # before the switch must carry the stiffness ring of the last checks, one after it
-        # the switch state (time, displacement, velocity), else the resumed platen jumps
-        v = dict(restart_every=K, rate="adaptive")
+    def assertResumesAsUninterrupted(self, v, caps, in_log):
+        """A run of the beam at vplaten 0.01 with the variables v, stopped at each step cap
+        of caps (cap, checkpoint step) and resumed, gives the uninterrupted run's curve rows
+        and results (in_log: what the uninterrupted log must show)."""
         ref = os.path.join(self.work, "ref")
         log = run_deck("beam/in.beam", self.work, data=self.data, outdir=ref, vplaten=0.01, **v)
-        self.assertIn("adaptive rate: switch", log)
+        self.assertIn(in_log, log)
         self.assertIn("force_below", results(ref)["stop_reason"])
-        for cap, ck in ((3500, 2000), (9000, 8000)):
+        for cap, ck in caps:
             out = os.path.join(self.work, "run%d" % cap)
             run_deck("beam/in.beam", self.work, data=self.data, outdir=out, vplaten=0.01,
                      maxsteps=cap, **v)
@@ -119,6 +116,20 @@ class Resume(ct.LammpsTestCase):
             ra, rb = results(ref), results(out)
             ra.pop("wall_s"), rb.pop("wall_s")
             self.assertEqual(ra, rb)
+
+    def test_adaptive_rate_before_and_after_its_switch(self):
+        # -var rate adaptive switches at step 4500 here (force 0.5 x P_exp): a checkpoint
+        # before the switch must carry the stiffness ring of the last checks, one after it
+        # the switch state (time, displacement, velocity), else the resumed platen jumps
+        self.assertResumesAsUninterrupted(dict(restart_every=K, rate="adaptive"),
+                                          ((3500, 2000), (9000, 8000)), "adaptive rate: switch")
+
+    def test_servo_rate_before_and_after_its_first_slow_down(self):
+        # -var rate servo slows down at step 5500 here: a checkpoint after it must carry the
+        # velocity profile (anchor time, displacement, velocities) and the utilization of the
+        # last check, else the resumed platen jumps or decides differently
+        self.assertResumesAsUninterrupted(dict(restart_every=K, rate="servo"),
+                                          ((3500, 2000), (9000, 8000)), "servo rate: utilization")
 
     def test_two_ranks_killed_and_resumed_by_run_beam(self):
         ref, out = os.path.join(self.work, "ref"), os.path.join(self.work, "run")

@@ -442,3 +442,56 @@ TEST(ParallelLaw, NoMomentsSkipsBendingAndTwist)
   ParallelBondState s2{};
   EXPECT_EQ(update(p, g, s2, d, true).mode, FAIL_TENSION);
 }
+
+// utilization(): the strength check's own ratio, read from the stored state.  Along
+// random mixed load paths (tension, shear, bending, twist in 3D) it equals
+// max(sigma_max / sigma_t, tau_max / tau_c) of the step's outcome while the bond holds, is
+// < 1 then, the step that fails is the first whose ratio reaches 1, and residual or
+// broken bonds give 0.
+TEST(ParallelLaw, UtilizationIsTheStrengthCheckRatio)
+{
+  unsigned seed = 12345u;
+  auto uni = [&seed]() { seed = seed * 1664525u + 1013904223u; return (seed >> 8) / 16777216.0; };
+  int nfail = 0, nshear = 0;
+  for (const int dim : {2, 3}) {
+    for (const ParallelBondParams &p : {modified_mortar(), c10_itz_capped(), classic_mortar()}) {
+      for (int path = 0; path < 40; path++) {
+        const ParallelBondSection g = make_section(p, 0.5e-3, 0.5e-3 + 0.3e-3 * uni(), 1.0, dim);
+        const double u0 = p.sigma_t / g.kn;    // opening of the tensile strength
+        const double un_rate = u0 * (uni() - 0.6) / 300.0;
+        ParallelBondIncrement d{};
+        d.dus[0] = u0 * (uni() - 0.5) / 100.0;
+        if (dim == 3) d.dus[1] = u0 * (uni() - 0.5) / 100.0;
+        d.dthb[2] = u0 / g.Rb * (uni() - 0.5) / 100.0;
+        if (dim == 3) { d.dthb[0] = u0 / g.Rb * (uni() - 0.5) / 100.0; d.dtht = u0 / g.Rb * (uni() - 0.5) / 100.0; }
+        ParallelBondState s{};
+        init_state(p, g, s);
+        EXPECT_EQ(utilization(p, g, s), 0.0);
+        double ulast = 0.0;
+        for (int k = 1; k <= 5000; k++) {
+          ParallelBondIncrement e = d;
+          e.un = k * un_rate;
+          const ParallelBondOutcome out = update(p, g, s, e, true);
+          const double ratio = std::max(out.sigma_max / p.sigma_t,
+                                        out.tau_c > 0 ? out.tau_max / out.tau_c : (out.tau_max > 0 ? 1.0 : 0.0));
+          if (out.broke) {
+            EXPECT_GE(ratio, 1.0);
+            EXPECT_LT(ulast, 1.0);
+            EXPECT_EQ(utilization(p, g, s), 0.0);    // residual or removed
+            nfail++;
+            nshear += out.mode == FAIL_SHEAR;
+            break;
+          }
+          const double u = utilization(p, g, s);
+          EXPECT_NEAR(u, ratio, 1e-12 * ratio);
+          EXPECT_LT(u, 1.0);
+          ulast = u;
+        }
+      }
+    }
+  }
+  EXPECT_GT(nfail, 150);    // nearly every path reaches failure, in both modes
+  EXPECT_GT(nshear, 10);
+  EXPECT_GT(nfail - nshear, 10);
+  std::printf("utilization: %d paths failed (%d in shear)\n", nfail, nshear);
+}
