@@ -221,20 +221,33 @@ inline double shear_strength(const ParallelBondParams &p, double sigma_n)
   return std::max(0.0, p.C + sigma_n * tp);
 }
 
+namespace detail {
+// the stresses of the strength check of an intact bond's state (header: sigma_max,
+// tau_max, tau_c); moments / twist: whether the bending / twisting terms count
+inline void check_stresses(const ParallelBondParams &p, const ParallelBondSection &g,
+                           const ParallelBondState &s, bool moments, bool twist,
+                           ParallelBondOutcome &out)
+{
+  const double sigma_axial = s.fn / g.A;
+  out.sigma_max = sigma_axial + (moments ? p.beta * norm(s.mb) * g.Rb / g.I : 0.0);
+  out.tau_max = norm(s.fs) / g.A + (twist ? p.beta * std::fabs(s.mt) * g.Rb / g.J : 0.0);
+  out.tau_c = shear_strength(p, -sigma_axial);
+}
+}    // namespace detail
+
 // how near an intact bond is to its strength, from its stored state: the larger of
-// sigma_max / sigma_t and tau_max / tau_c (the stresses of the strength check above), so
-// 1 at failure; 0 for a residual or broken bond (no strength left to reach).  Read by
-// compute bond/local (b8) for the loading rate that follows the specimen (rate servo).
+// sigma_max / sigma_t and tau_max / tau_c (the stresses of the strength check), so 1 at
+// failure; 0 for a residual or broken bond (no strength left to reach).  Read by compute
+// bond/local (b8) for the loading rate that follows the specimen (rate servo).  (Without
+// moments the stored mb and mt are zero, so their terms vanish by themselves.)
 inline double utilization(const ParallelBondParams &p, const ParallelBondSection &g,
                           const ParallelBondState &s)
 {
   if (static_cast<int>(s.status) != PB_INTACT) return 0.0;
-  const double sigma_axial = s.fn / g.A;
-  const double sigma_max = sigma_axial + (g.I > 0.0 ? p.beta * norm(s.mb) * g.Rb / g.I : 0.0);
-  const double tau_max = norm(s.fs) / g.A + (g.J > 0.0 ? p.beta * std::fabs(s.mt) * g.Rb / g.J : 0.0);
-  const double tau_c = shear_strength(p, -sigma_axial);
-  const double us = tau_c > 0.0 ? tau_max / tau_c : (tau_max > 0.0 ? 1.0 : 0.0);
-  return std::max(sigma_max / p.sigma_t, us);
+  ParallelBondOutcome c{};
+  detail::check_stresses(p, g, s, g.I > 0.0, g.J > 0.0, c);
+  const double us = c.tau_c > 0.0 ? c.tau_max / c.tau_c : (c.tau_max > 0.0 ? 1.0 : 0.0);
+  return std::max(c.sigma_max / p.sigma_t, us);
 }
 
 namespace detail {
@@ -281,10 +294,7 @@ inline void parallel_step(const ParallelBondParams &p, const ParallelBondSection
   else s.mt = 0.0;
 
   // ---- strength check
-  const double sigma_axial = s.fn / g.A;
-  out.sigma_max = sigma_axial + (moments ? p.beta * norm(s.mb) * g.Rb / g.I : 0.0);
-  out.tau_max = norm(s.fs) / g.A + (twist ? p.beta * std::fabs(s.mt) * g.Rb / g.J : 0.0);
-  out.tau_c = shear_strength(p, -sigma_axial);
+  check_stresses(p, g, s, moments, twist, out);
 
   if (out.sigma_max >= p.sigma_t) {
     out.broke = true;
