@@ -254,7 +254,18 @@ void BondBPMEvolving::compute(int eflag, int vflag)
 
   Kinematics k;
   k.increments = !update->setupflag;
+  double **x = atom->x, **omega = atom->omega;
   for (int n = 0; n < nbondlist; n++) {
+#if defined(__GNUC__)
+    // the next bond's atoms: a bond-step is too long for the CPU to reach their loads
+    if (n + 2 < nbondlist) {
+      const int *b = bondlist[n + 2];
+      __builtin_prefetch(x[b[0]]);
+      __builtin_prefetch(x[b[1]]);
+      __builtin_prefetch(omega[b[0]]);
+      __builtin_prefetch(omega[b[1]]);
+    }
+#endif
     const int type = bondlist[n][2];
     if (type <= 0) continue;
     int i1 = bondlist[n][0], i2 = bondlist[n][1];
@@ -408,31 +419,20 @@ void BondBPMEvolving::kinematics(int i1, int i2, const double *n_old, Kinematics
   for (int c = 0; c < 3; c++) k.xc[c] = x[i1][c] + k.d1 * k.n[c];
 
   if (!k.increments) {
-    cdem::zero(k.dus);
-    cdem::zero(k.dthb);
-    k.dtht = k.twist = 0.0;
+    cdem::zero(k.inc.dus);
+    cdem::zero(k.inc.dthb);
+    k.inc.dtht = k.inc.twist = 0.0;
     return;
   }
   const double dt = update->dt;
-  cdem::BondIncrements inc;
   if (dim == 2) {
-    cdem::increments_2d(n_old, k.n, k.d1, k.d2, omega[i1][2] * dt, omega[i2][2] * dt, inc,
+    cdem::increments_2d(n_old, k.n, k.d1, k.d2, omega[i1][2] * dt, omega[i2][2] * dt, k.inc,
                         k.t_old, k.t_new);
   } else {
     const double th1[3] = {omega[i1][0] * dt, omega[i1][1] * dt, omega[i1][2] * dt};
     const double th2[3] = {omega[i2][0] * dt, omega[i2][1] * dt, omega[i2][2] * dt};
-    cdem::increments_3d(n_old, k.n, k.d1, k.d2, th1, th2, inc, k.frame);
+    cdem::increments_3d(n_old, k.n, k.d1, k.d2, th1, th2, k.inc, k.frame);
   }
-  cdem::copy(inc.dus, k.dus);
-  cdem::copy(inc.dthb, k.dthb);
-  k.dtht = inc.dtht;
-  k.twist = inc.twist;
-}
-
-void BondBPMEvolving::carry(const Kinematics &k, double *vec) const
-{
-  if (dim == 2) cdem::carry_2d(k.t_old, k.t_new, vec);
-  else cdem::carry_3d(k.frame, k.n, vec);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -30,7 +30,7 @@
 #define LMP_BOND_BPM_EVOLVING_H
 
 #include "bond_bpm.h"
-#include "cdem_vec.h"
+#include "cdem_bond_kinematics.h"
 
 #include <string>
 #include <vector>
@@ -96,11 +96,8 @@ class BondBPMEvolving : public BondBPM {
     double r;          // centre distance
     double d1, d2;     // distances of the contact point from the two centres
     double xc[3];      // contact point
-    double dus[3];     // shear displacement increment of i2 rel. i1 (tangent plane)
-    double dthb[3];    // relative rotation increment, tangent-plane part
-    double dtht;       // relative rotation increment about n
-    double twist;      // mean spin about n times dt (frame update)
-    cdem::FrameRotation frame;    // 3D: old frame -> new frame, for the stored vectors
+    cdem::BondIncrements inc;    // of this step: dus (i2 rel. i1), dthb, dtht, twist
+    cdem::TangentRotation frame;    // 3D: old frame -> new frame, for the stored vectors
     double t_old[3], t_new[3];    // 2D: in-plane tangents z x n of the old and new normal
     int increments;    // 0 during setup: the stored state is re-evaluated, not moved
   };
@@ -114,7 +111,12 @@ class BondBPMEvolving : public BondBPM {
   // rotation about z: no frame matrix, no trigonometry; see kinematics())
   void kinematics(int i1, int i2, const double *n_old, Kinematics &k);
   // rotate a stored vector carried by the bond frame into the new frame
-  void carry(const Kinematics &k, double *v) const;
+  // (inline: called for every stored vector of every bond-step, from the styles' files)
+  void carry(const Kinematics &k, double *v) const
+  {
+    if (dim == 2) cdem::carry_2d(k.t_old, k.t_new, v);
+    else cdem::carry_3d(k.frame, k.n, v);
+  }
 
   std::string sname;    // own style name (bpm/parallel, bpm/softening)
   std::string label() const;    // sname, and the hybrid style it is a sub-style of

@@ -176,10 +176,10 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
   cdem::ParallelBondIncrement inc;
   inc.un = k.r - h[H_R0];
   for (int c = 0; c < 3; c++) {
-    inc.dus[c] = k.dus[c];
-    inc.dthb[c] = k.dthb[c];
+    inc.dus[c] = k.inc.dus[c];
+    inc.dthb[c] = k.inc.dthb[c];
   }
-  inc.dtht = k.dtht;
+  inc.dtht = k.inc.dtht;
   const cdem::ParallelBondOutcome out =
       mult == 1.0 ? cdem::update(params[type], g, *s, inc, moments)
                   : cdem::update(scaled_params(type, mult), g, *s, inc, moments);

@@ -186,7 +186,7 @@ int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, d
 
   cdem::SofteningBondIncrement inc;
   inc.un = k.r - h[H_R0];
-  for (int c = 0; c < 3; c++) inc.dus[c] = k.dus[c];
+  for (int c = 0; c < 3; c++) inc.dus[c] = k.inc.dus[c];
   // mode_mix and energy_released are only used by the events: computed on those steps only
   const cdem::SofteningBondOutcome out = cdem::update(p, g, *s, inc, dtol, cdem::SOFT_OUT_EVENTS);
 

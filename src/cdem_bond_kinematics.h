@@ -44,7 +44,7 @@ struct BondIncrements {
 // 3D: increments and the frame rotation for the stored vectors
 inline void increments_3d(const double *n_old, const double *n, double d1, double d2,
                           const double *th1, const double *th2, BondIncrements &inc,
-                          FrameRotation &frame)
+                          TangentRotation &frame)
 {
   double nm[3] = {n_old[0] + n[0], n_old[1] + n[1], n_old[2] + n[2]};
   scale(1.0 / norm(nm), nm);
@@ -62,14 +62,16 @@ inline void increments_3d(const double *n_old, const double *n, double d1, doubl
   inc.dtht = dot(dth, nm);
   for (int d = 0; d < 3; d++) inc.dthb[d] = dth[d] - inc.dtht * nm[d];
   inc.twist = 0.5 * (dot(th1, nm) + dot(th2, nm));
-  // the increments, taken in the mid plane, join the stored vectors in the new plane
-  const FrameRotation half = frame_rotation(nm, n, 0.0);
+  // the increments, taken in the mid plane (both lie in it), join the stored vectors in
+  // the new plane; the stored vectors lie in the old plane (carry_3d keeps them there)
+  TangentRotation half;
+  set_tangent_rotation(half, nm, n, dot(nm, n), 0.0);
   half.apply(inc.dus);
   half.apply(inc.dthb);
-  frame = frame_rotation_kc(k, c, n, inc.twist);
+  set_tangent_rotation(frame, n_old, n, c, inc.twist);
 }
 
-inline void carry_3d(const FrameRotation &frame, const double *n, double *v)
+inline void carry_3d(const TangentRotation &frame, const double *n, double *v)
 {
   frame.apply(v);
   project_out(n, v);    // round-off only: keep it in the tangent plane

@@ -34,7 +34,7 @@
                          state of an intact bond (1 at failure), 0 otherwise
      Style option: moments (bool).  The adapter computes the geometry, moves
      the stored vectors fs, mb into the new bond frame (BondBPMEvolving::carry,
-     cdem::frame_rotation) before calling update().
+     cdem::tangent_rotation) before calling update().
 
    Conventions: n = unit vector i -> j; fn > 0 is tension; force on j is
    -fn n + fs, on i +fn n - fs; moments on j are mb + mt n, on i the
@@ -328,8 +328,13 @@ inline ParallelBondOutcome update(const ParallelBondParams &p, const ParallelBon
                                   ParallelBondState &s, const ParallelBondIncrement &inc,
                                   bool moments)
 {
-  ParallelBondOutcome out{};
+  // (each field set by name: a value-initialised out{} compiled to a string store, 2 % of
+  // the 3D bond's step)
+  ParallelBondOutcome out;
+  out.broke = out.removed = out.started_softening = false;
   out.mode = FAIL_NONE;
+  out.energy_released = out.mode_mix = 0.0;
+  out.sigma_max = out.tau_max = out.tau_c = 0.0;
   detail::parallel_step(p, g, s, inc, moments, out);
   out.fn = s.fn;    // the state is cleared once removed: 0
   copy(s.fs, out.fs);

@@ -32,7 +32,7 @@
        fn, fs            forces on j at the end of the step (rule 4; 0 once broken)
      Style option: dtol (validate_dtol).  The adapter computes the opening and
      the shear increment, moves the stored vectors us, ff into the new bond
-     frame (BondBPMEvolving::carry, cdem::frame_rotation) before calling update().
+     frame (BondBPMEvolving::carry, cdem::tangent_rotation) before calling update().
 
    Section (make_section), r = min(Ri, Rj), L = Ri + Rj:
      SOFT_STIFFNESS: kn, ks, Sn, Ss as given, times t in 2D (per unit thickness)

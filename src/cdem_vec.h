@@ -208,5 +208,59 @@ inline FrameRotation frame_rotation(const double *n_old, const double *n_new, do
   return frame_rotation_kc(k, dot(n_old, n_new), n_new, twist);
 }
 
+/* The same rotation for a vector of the old tangent plane (v . n_old = 0), as a bond's
+   stored shear force and bending moment are: the smallest rotation n_old -> n_new then
+   reduces to  v' = v - (v . n_new) / (1 + c) (n_old + n_new)  and the twist about n_new
+   (v' . n_new = 0) to  v'' = cos(twist) v' + sin(twist) n_new x v'.  Equal to
+   FrameRotation::apply on such vectors to round-off (FrameUpdate.TangentEqualsGeneral), in
+   about half the operations: no cross product for the change of normal, no axial part in
+   the twist. */
+struct TangentRotation {
+  double s[3], f;         // n_old + n_new, 1 / (1 + c)
+  double u[3], ct, st;    // n_new, cos and sin of the twist
+  bool twist;
+  void apply(double *v) const
+  {
+    const double v0 = v[0], v1 = v[1], v2 = v[2];
+    const double g = f * (u[0] * v0 + u[1] * v1 + u[2] * v2);
+    double w0 = v0 - g * s[0], w1 = v1 - g * s[1], w2 = v2 - g * s[2];
+    if (twist) {
+      const double x0 = ct * w0 + st * (u[1] * w2 - u[2] * w1);
+      const double x1 = ct * w1 + st * (u[2] * w0 - u[0] * w2);
+      const double x2 = ct * w2 + st * (u[0] * w1 - u[1] * w0);
+      w0 = x0;
+      w1 = x1;
+      w2 = x2;
+    }
+    v[0] = w0;
+    v[1] = w1;
+    v[2] = w2;
+  }
+};
+
+// set up in place (c = n_old . n_new when the caller has it already): built in a
+// temporary and copied, its flag's one-byte store stalled the 16-byte loads of the copy
+inline void set_tangent_rotation(TangentRotation &R, const double *n_old, const double *n_new,
+                                 double c, double twist)
+{
+  for (int d = 0; d < 3; d++) R.s[d] = n_old[d] + n_new[d];
+  R.f = c > -1.0 ? 1.0 / (1.0 + c) : 0.0;
+  copy(n_new, R.u);
+  R.twist = twist != 0.0;
+  if (R.twist) cos_sin(twist, R.ct, R.st);
+  else {
+    R.ct = 1.0;
+    R.st = 0.0;
+  }
+}
+
+inline TangentRotation tangent_rotation(const double *n_old, const double *n_new, double c,
+                                        double twist)
+{
+  TangentRotation R;
+  set_tangent_rotation(R, n_old, n_new, c, twist);
+  return R;
+}
+
 }    // namespace cdem
 #endif

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # concrete-dem main job: three-point bending of the notched C10 beam D1 (2D, mpirun -np 2).
 #
-#   bash tools/run-main.sh                 # default: coarse resolution, see doc/examples.md
+#   bash tools/run-main.sh                 # default: the study's procedure at a coarse resolution
 #   bash tools/run-main.sh --full          # the study's resolution, radii 0.25-0.5 mm (71 886 disks for D1, ~2 h)
 #   bash tools/run-main.sh --study         # the study's procedure: its radii in a band, walls (~1 h)
 #   bash tools/run-main.sh --rmin 0.5e-3 --rmax 1e-3 --vplaten 0.01 --out out/main_r05
@@ -16,12 +16,17 @@
 #   --out DIR        output folder (default out/main; out/main_full with --full,
 #                    out/main_study with --study)
 #   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
-#   --study          the study's procedure as validation/reproduction.md runs it: radii
-#                    0.25-0.5 mm, volume-uniform, only in the band on the ligament (--band
-#                    auto; 0.5-1 mm outside), -var protocol study (flat rigid-wall supports,
-#                    0.002 m/s), adaptive rate, checkpoints every 50 000 steps; D1: 42 030
-#                    disks, 431 000 steps, 3601 s on 2 ranks, P_max 4.82 kN (measured)
+#   The procedure (every run, validation/reproduction.md): volume-uniform radii (the
+#   study's particle counts), the notch cut after the aggregates, -var protocol study
+#   (flat rigid-wall supports and platen, 0.002 m/s), adaptive rate.
+#   --study          the study's resolution: radii 0.25-0.5 mm only in the band on the
+#                    ligament (--band auto; 0.5-1 mm outside), checkpoints every 50 000
+#                    steps; D1: 42 030 disks, 431 000 steps, 3601 s on 2 ranks, P_max
+#                    4.82 kN (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
+#   --radius-dist volume|number   the generator's radius law (default volume; number:
+#                    uniform in number, the generator's default)
+#   --supports wall|roller        bending supports (default wall, the study's)
 #   --vplaten V      platen velocity (m/s; default 0.002, the study's)
 #   --rate adaptive|servo|constant  loading rate (default adaptive: 5 x vplaten while the
 #                    beam is elastic, then vplaten; servo: 5 x vplaten whenever every bond is
@@ -35,14 +40,16 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.002; rate=adaptive; size=D1; material=C10; bond=parallel
-seed=1; np=2; build=1; extra=(); gen=(); study=()
+seed=1; np=2; build=1; extra=(); band=(); ckpt=(); rdist=volume; supports=wall
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --full) full=1; rmin=0.25e-3; rmax=0.5e-3; shift ;;
     --study) full=2; rmin=0.25e-3; rmax=0.5e-3
-             gen=(--radius-dist volume --band auto --coarse-rmin 0.5e-3 --coarse-rmax 1e-3)
-             study=(-var protocol study -var restart_every 50000); shift ;;
+             band=(--band auto --coarse-rmin 0.5e-3 --coarse-rmax 1e-3)
+             ckpt=(-var restart_every 50000); shift ;;
+    --radius-dist) rdist=$2; shift 2 ;;
+    --supports) supports=$2; shift 2 ;;
     --rmin) rmin=$2; shift 2 ;;
     --rmax) rmax=$2; shift 2 ;;
     --vplaten) vplaten=$2; shift 2 ;;
@@ -54,7 +61,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -79,7 +86,7 @@ LMP=$($PY -m cdem.run --find-lmp) || exit 1
 spec="$out/specimen/${size}_${material}"
 echo "[main] generating the $size $material beam, radii $rmin-$rmax m, seed $seed -> $spec.data"
 $PY tools/generate beam --size "$size" --material "$material" --rmin "$rmin" --rmax "$rmax" \
-    --seed "$seed" "${gen[@]}" -q -o "$spec"
+    --seed "$seed" --radius-dist "$rdist" "${band[@]}" -q -o "$spec"
 natoms=$(sed -n 's/^variable natoms equal //p' "$spec.vars")
 echo "[main] $natoms particles, $(sed -n 's/^variable nbonds equal //p' "$spec.vars") bonds"
 
@@ -89,7 +96,8 @@ rc=0
 $PY -m cdem.run --np "$np" --log "$out/log.lammps" --stdout "$out/stdout.txt" \
     --command-file "$out/command.txt" --progress "[main] " examples/beam/in.beam -- \
     -var root "$root" -var data "$spec" -var material "$material" -var bond "$bond" \
-    -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" "${study[@]}" "${extra[@]}" || rc=$?
+    -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" -var protocol study \
+    -var supports "$supports" "${ckpt[@]}" "${extra[@]}" || rc=$?
 grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null > "$out/qs_warnings.txt" || true
 if [ $rc != 0 ]; then
   echo "[main] LAMMPS failed: see $out/log.lammps and $out/stdout.txt" >&2
@@ -112,7 +120,7 @@ fmt() { awk -v x="$1" -v s="$2" -v f="$3" 'BEGIN { printf f, x * s }'; }
 nwarn=$(wc -l < "$out/qs_warnings.txt" 2>/dev/null || echo 0)
 cat <<EOF
 
-[main] done: $size $material ($bond), $natoms particles, radii $rmin-$rmax m, platen $vplaten m/s ($rate rate)
+[main] done: $size $material ($bond), $natoms particles, radii $rmin-$rmax m ($rdist-uniform), $supports supports, platen $vplaten m/s ($rate rate)
        LAMMPS wall time $((t_end_run - t_run)) s, total $((t_end - t_start)) s
        peak load P_max        = $(fmt "$(val P_max)" 1e-3 %.3f) kN  (platen peak $(fmt "$(val P0_max)" 1e-3 %.3f) kN + RILEM self-weight term $(fmt "$(val selfweight_correction)" 1 %.1f) N; b = 0.1 m)
        nominal strength       = $(fmt "$(val sigma_N_MPa)" 1 %.3f) MPa  (sigma_N = 3 P_max S / (2 b (D - a0)^2))

@@ -61,6 +61,11 @@ class DeckGuards(ct.LammpsTestCase):
             self.refused("calibration/" + deck, "-var material M2", "potentials/M2.params",
                          material="M2", data=data)
 
+    def test_brazilian_unknown_platen(self):
+        data = os.path.join(self.work, "nodata", "disc")
+        self.refused("calibration/in.brazilian", "-var platen curved", "flat or jaw",
+                     platen="curved", data=data)
+
     def test_valid_values_pass_the_guards(self):
         # valid bond/material: the deck gets past the guards to the data-file check
         code, out = run_deck("calibration/in.compression", self.work, bond="softening",

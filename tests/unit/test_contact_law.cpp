@@ -118,6 +118,36 @@ TEST(FrameUpdate, FromCrossAndDotEqualsFromNormals)
   }
 }
 
+// The rotation of a tangent-plane vector (a stored shear force or moment) equals the
+// general frame rotation to round-off, for random normals turning by 1e-9 .. 1 rad and
+// twists of 0 and 1e-9 .. 1 rad; and a vector of the old plane lands in the new plane
+TEST(FrameUpdate, TangentEqualsGeneral)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto unit = [&](double *v) {
+    do { for (int c = 0; c < 3; c++) v[c] = u(rng); } while (cdem::norm(v) < 0.1);
+    cdem::scale(1.0 / cdem::norm(v), v);
+  };
+  for (int trial = 0; trial < 2000; trial++) {
+    double n0[3], e[3], n1[3], v[3];
+    unit(n0);
+    unit(e);
+    const double ang = std::pow(10.0, -9.0 + 9.0 * (0.5 + 0.5 * u(rng)));
+    for (int c = 0; c < 3; c++) n1[c] = n0[c] + ang * e[c];
+    cdem::scale(1.0 / cdem::norm(n1), n1);
+    unit(v);
+    cdem::project_out(n0, v);
+    cdem::scale(1e3, v);
+    const double twist = trial % 3 == 0 ? 0.0 : std::pow(10.0, -9.0 + 9.0 * (0.5 + 0.5 * u(rng)));
+    double w[3] = {v[0], v[1], v[2]};
+    cdem::frame_rotation(n0, n1, twist).apply(v);
+    cdem::tangent_rotation(n0, n1, cdem::dot(n0, n1), twist).apply(w);
+    for (int c = 0; c < 3; c++) EXPECT_NEAR(w[c], v[c], 4e-15 * 1e3) << trial;
+    EXPECT_NEAR(cdem::dot(w, n1), 0.0, 4e-15 * 1e3) << trial;
+  }
+}
+
 // The 2D specialisation of the bond kinematics (all vectors in the xy plane, rotations
 // about z) equals the general 3D form to round-off: increments and carried vectors, for
 // random normals turning by 1e-9 .. 1e-1 rad and random particle rotations
@@ -133,7 +163,7 @@ TEST(BondKinematics, PlanarEqualsGeneral)
     const double th1z = 1e-6 * u(rng), th2z = 1e-6 * u(rng);
     const double th1[3] = {0.0, 0.0, th1z}, th2[3] = {0.0, 0.0, th2z};
     cdem::BondIncrements g, p;
-    cdem::FrameRotation frame;
+    cdem::TangentRotation frame;
     double t0[3], t1[3];
     cdem::increments_3d(n0, n1, d1, d2, th1, th2, g, frame);
     cdem::increments_2d(n0, n1, d1, d2, th1z, th2z, p, t0, t1);
