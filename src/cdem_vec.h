@@ -155,10 +155,24 @@ inline void rotate_with_frame(const double *n_old, const double *n_new, double t
    if any, then turns v' about n_new by Rodrigues' formula).  Applying the two rotations
    one after the other costs less than composing them into a matrix for the two or
    three vectors a bond carries. */
-struct FrameRotation {
-  double k[3], c, f;      // n_old x n_new, n_old . n_new, 1 / (1 + c)
-  double u[3], ct, st;    // twist axis n_new, cos and sin of the twist
+// the twist part of a frame update: axis n_new, cos and sin of the angle
+struct FrameTwist {
+  double u[3], ct, st;
   bool twist;
+  void set_twist(const double *n_new, double angle)
+  {
+    copy(n_new, u);
+    twist = angle != 0.0;
+    if (twist) cos_sin(angle, ct, st);
+    else {
+      ct = 1.0;
+      st = 0.0;
+    }
+  }
+};
+
+struct FrameRotation : FrameTwist {
+  double k[3], c, f;      // n_old x n_new, n_old . n_new, 1 / (1 + c)
   // (written with scalar temporaries: the same operations in the same order as with
   // cross() and dot(), but no partial reads of vectors just stored, which stalled the
   // store-to-load forwarding of the CPU on the 3D bond's hot path)
@@ -191,13 +205,7 @@ inline FrameRotation frame_rotation_kc(const double *k, double c, const double *
   copy(k, R.k);
   R.c = c;
   R.f = R.c > -1.0 ? 1.0 / (1.0 + R.c) : 0.0;
-  copy(n_new, R.u);
-  R.twist = twist != 0.0;
-  if (R.twist) cos_sin(twist, R.ct, R.st);
-  else {
-    R.ct = 1.0;
-    R.st = 0.0;
-  }
+  R.set_twist(n_new, twist);
   return R;
 }
 
@@ -215,26 +223,22 @@ inline FrameRotation frame_rotation(const double *n_old, const double *n_new, do
    FrameRotation::apply on such vectors to round-off (FrameUpdate.TangentEqualsGeneral), in
    about half the operations: no cross product for the change of normal, no axial part in
    the twist. */
-struct TangentRotation {
+struct TangentRotation : FrameTwist {
   double s[3], f;         // n_old + n_new, 1 / (1 + c)
-  double u[3], ct, st;    // n_new, cos and sin of the twist
-  bool twist;
   void apply(double *v) const
   {
     const double v0 = v[0], v1 = v[1], v2 = v[2];
     const double g = f * (u[0] * v0 + u[1] * v1 + u[2] * v2);
-    double w0 = v0 - g * s[0], w1 = v1 - g * s[1], w2 = v2 - g * s[2];
-    if (twist) {
-      const double x0 = ct * w0 + st * (u[1] * w2 - u[2] * w1);
-      const double x1 = ct * w1 + st * (u[2] * w0 - u[0] * w2);
-      const double x2 = ct * w2 + st * (u[0] * w1 - u[1] * w0);
-      w0 = x0;
-      w1 = x1;
-      w2 = x2;
+    const double w0 = v0 - g * s[0], w1 = v1 - g * s[1], w2 = v2 - g * s[2];
+    if (!twist) {
+      v[0] = w0;
+      v[1] = w1;
+      v[2] = w2;
+      return;
     }
-    v[0] = w0;
-    v[1] = w1;
-    v[2] = w2;
+    v[0] = ct * w0 + st * (u[1] * w2 - u[2] * w1);
+    v[1] = ct * w1 + st * (u[2] * w0 - u[0] * w2);
+    v[2] = ct * w2 + st * (u[0] * w1 - u[1] * w0);
   }
 };
 
@@ -245,13 +249,7 @@ inline void set_tangent_rotation(TangentRotation &R, const double *n_old, const 
 {
   for (int d = 0; d < 3; d++) R.s[d] = n_old[d] + n_new[d];
   R.f = c > -1.0 ? 1.0 / (1.0 + c) : 0.0;
-  copy(n_new, R.u);
-  R.twist = twist != 0.0;
-  if (R.twist) cos_sin(twist, R.ct, R.st);
-  else {
-    R.ct = 1.0;
-    R.st = 0.0;
-  }
+  R.set_twist(n_new, twist);
 }
 
 inline TangentRotation tangent_rotation(const double *n_old, const double *n_new, double c,
