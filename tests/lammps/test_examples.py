@@ -254,6 +254,30 @@ class CalibrationDecks(ct.LammpsTestCase):
         self.assertIn("splitting strength", txt)
         self.assertTrue(os.path.exists(os.path.join(out, "hondros.png")))
 
+    def test_brazilian_jaws(self):
+        # the same disc between curved jaws (radius 1.5 R): the load spreads over an arc,
+        # the splitting strength stays of the order of the flat platens' (measured on the
+        # study's discs: +4 to +19 %; here a loose band, 0.8-1.5 x the flat reference)
+        out = os.path.join(self.work, "braz_jaw")
+        run_deck("calibration/in.brazilian", self.work, data=self.spec["disc"], outdir=out,
+                 vplaten=0.1, platen="jaw")
+        r, c = self.check_results(out, ["peak_force", "strength"])
+        # the jaws are placed so that no particle starts in contact beyond touching: over
+        # the first curve row (nout steps) neither jaw carries 0.1 % of the peak (a jaw
+        # through the rim particles started at 4-12 % of the peak)
+        self.assertLess(abs(c["force"][1]), 1e-3 * r["peak_force"])
+        self.assertLess(abs(c["force2"][1]), 1e-3 * r["peak_force"])
+        self.assertAlmostEqual(r["strength"], 2 * r["peak_force"] / (math.pi * 0.04 * 1.0),
+                               delta=1e-6 * r["strength"])
+        ratio = r["strength"] / CALIBRATION_REF["braz"]["strength"]
+        self.assertTrue(0.8 < ratio < 1.5, ratio)
+        # a jaw not wider than the disc is refused, naming the value
+        err = ct.run("include %s\n" % os.path.join(ROOT, "examples", "calibration", "in.brazilian"),
+                     os.path.join(self.work, "braz_jaw_bad"), expect_error=True,
+                     variables={"root": ROOT, "data": self.spec["disc"], "platen": "jaw",
+                                "rjaw": 0.015, "outdir": os.path.join(self.work, "braz_jaw_bad")})
+        self.assertIn("-var rjaw 0.015", err)
+
     def test_prism_bending(self):
         out = os.path.join(self.work, "prism")
         run_deck("calibration/in.prism_bending", self.work, data=self.spec["prism"], outdir=out,
