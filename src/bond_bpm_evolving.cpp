@@ -257,7 +257,8 @@ void BondBPMEvolving::compute(int eflag, int vflag)
   double **x = atom->x, **omega = atom->omega;
   for (int n = 0; n < nbondlist; n++) {
 #if defined(__GNUC__)
-    // the next bond's atoms: a bond-step is too long for the CPU to reach their loads
+    // the atoms of the bond two ahead: a bond-step is too long for the CPU to reach their
+    // loads by itself
     if (n + 2 < nbondlist) {
       const int *b = bondlist[n + 2];
       __builtin_prefetch(x[b[0]]);

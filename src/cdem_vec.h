@@ -149,12 +149,6 @@ inline void rotate_with_frame(const double *n_old, const double *n_new, double t
   }
 }
 
-/* The same update in closed form, set up once per bond and step and applied to every
-   stored vector of the bond (no trigonometry for the change of normal:
-   v' = c v + k x v + (k.v)/(1+c) k with k = n_old x n_new, c = n_old.n_new; the twist,
-   if any, then turns v' about n_new by Rodrigues' formula).  Applying the two rotations
-   one after the other costs less than composing them into a matrix for the two or
-   three vectors a bond carries. */
 // the twist part of a frame update: axis n_new, cos and sin of the angle
 struct FrameTwist {
   double u[3], ct, st;
@@ -171,6 +165,12 @@ struct FrameTwist {
   }
 };
 
+/* The same update in closed form, set up once per bond and step and applied to every
+   stored vector of the bond (no trigonometry for the change of normal:
+   v' = c v + k x v + (k.v)/(1+c) k with k = n_old x n_new, c = n_old.n_new; the twist,
+   if any, then turns v' about n_new by Rodrigues' formula).  Applying the two rotations
+   one after the other costs less than composing them into a matrix for the two or
+   three vectors a bond carries. */
 struct FrameRotation : FrameTwist {
   double k[3], c, f;      // n_old x n_new, n_old . n_new, 1 / (1 + c)
   // (written with scalar temporaries: the same operations in the same order as with
