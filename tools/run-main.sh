@@ -2,7 +2,7 @@
 # concrete-dem main job: three-point bending of the notched C10 beam D1 (2D, mpirun -np 2).
 #
 #   bash tools/run-main.sh                 # default: the study's procedure at a coarse resolution
-#   bash tools/run-main.sh --full          # the study's resolution, radii 0.25-0.5 mm (71 886 disks for D1, ~2 h)
+#   bash tools/run-main.sh --full          # the study's radii 0.25-0.5 mm everywhere (83 488 disks for D1, hours)
 #   bash tools/run-main.sh --study         # the study's procedure: its radii in a band, walls (~1 h)
 #   bash tools/run-main.sh --rmin 0.5e-3 --rmax 1e-3 --vplaten 0.01 --out out/main_r05
 #   bash tools/run-main.sh --bond softening --material C10   # exponential-softening bond
@@ -15,7 +15,8 @@
 # Options:
 #   --out DIR        output folder (default out/main; out/main_full with --full,
 #                    out/main_study with --study)
-#   --full           radii 0.25-0.5 mm (the study's size-effect resolution)
+#   --full           radii 0.25-0.5 mm everywhere (the study's size-effect resolution; with
+#                    volume-uniform radii 83 488 disks for D1, ~2 h estimated, not run)
 #   The procedure (every run, validation/reproduction.md): volume-uniform radii (the
 #   study's particle counts), the notch cut after the aggregates, -var protocol study
 #   (flat rigid-wall supports and platen, 0.002 m/s), adaptive rate.
