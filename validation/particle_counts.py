@@ -15,7 +15,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from reproduce import PROCEDURES  # noqa: E402
+from reproduce import PROCEDURES, procedure_gen  # noqa: E402
 
 R1 = ["--rmin", "0.5e-3", "--rmax", "0.75e-3"]
 R2 = ["--rmin", "0.25e-3", "--rmax", "0.5e-3"]
@@ -44,7 +44,7 @@ def main(argv=None):
         for label, args, n_study in SPECIMENS:
             for proc in procs:
                 cmd = ([sys.executable, os.path.join(ROOT, "tools", "generate")] + args
-                       + PROCEDURES[proc]["gen"] + ["--seed", "1", "-q", "-o", os.path.join(tmp, "s")])
+                       + procedure_gen(proc, n_study) + ["--seed", "1", "-q", "-o", os.path.join(tmp, "s")])
                 subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL)
                 with open(os.path.join(tmp, "s.json")) as fh:
                     st = json.load(fh)["stats"]
@@ -53,7 +53,7 @@ def main(argv=None):
                                  deviation_pct="%+.1f" % (100.0 * (n / n_study - 1)),
                                  packing_fraction="%.4f" % st["packing_fraction"],
                                  coordination="%.3f" % st["coordination"]["mean"],
-                                 command="tools/generate " + " ".join(args + PROCEDURES[proc]["gen"])
+                                 command="tools/generate " + " ".join(args + procedure_gen(proc, n_study))
                                  + " --seed 1"))
                 print(rows[-1]["specimen"], proc, n, n_study, rows[-1]["deviation_pct"], flush=True)
     with open(os.path.join(HERE, "particle_counts.csv"), "w", newline="") as fh:

@@ -70,7 +70,22 @@ PROCEDURES = {
     # ... 0.02 rmin: bonds nearly only between touching particles
     "volume083_gap002": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.02"],
                              protocol="study"),
+    # volume-uniform radii packed at the particle count the study states for the specimen
+    # (the packing fraction follows; above jamming the most overlapped particles go)
+    "volume_count": dict(gen=["--radius-dist", "volume", "--count", "{count}"], protocol="study"),
 }
+
+
+def procedure_gen(proc, study_count):
+    """Generator options of a procedure; '{count}' becomes the study's particle count."""
+    out = []
+    for x in PROCEDURES[proc]["gen"]:
+        if x == "{count}":
+            if not study_count:
+                raise SystemExit(f"procedure {proc} needs the study's particle count of the test")
+            x = str(study_count)
+        out.append(x)
+    return out
 
 #: test -> material, test name, generator arguments, deck, deck variables, quantities
 #: (quantity name of validation/study_model.csv, results.txt key, scale, unit)
@@ -78,13 +93,13 @@ R1 = ["--rmin", "0.5e-3", "--rmax", "0.75e-3"]      # the first mortar's series
 R2 = ["--rmin", "0.25e-3", "--rmax", "0.5e-3"]      # the size-effect series (M02, C10)
 TESTS = {
     "first_mortar_compression": dict(
-        material="first_mortar", test="compression", params="modified_mortar",
+        material="first_mortar", test="compression", count=1137, params="modified_mortar",
         gen=["rect", "--width", "0.04", "--height", "0.04"] + R1, deck="calibration/in.compression",
         vars=["-var", "specimen", "cube40"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa"),
            ("poisson", "poisson", 1.0, "-")]),
     "first_mortar_direct_tension": dict(
-        material="first_mortar", test="direct_tension", params="modified_mortar",
+        material="first_mortar", test="direct_tension", count=35029, params="modified_mortar",
         gen=["tension"] + R1, deck="calibration/in.tension", vars=[],
         # displacement_at_peak: of the plates (the whole 450 mm); gauge_elongation_at_peak:
         # over the middle half (L_gauge = H/2), the study's measuring length is not stated
@@ -92,11 +107,11 @@ TESTS = {
            ("displacement_at_peak", "disp_at_peak", 1e6, "um"),
            ("gauge_elongation_at_peak", "gauge_elong_at_peak", 1e6, "um")]),
     "concrete16_compression": dict(
-        material="concrete16", test="compression", params="concrete16",
+        material="concrete16", test="compression", count=17118, params="concrete16",
         gen=["cylinder"] + R1, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
     "concrete16_brazilian": dict(
-        material="concrete16", test="brazilian", params="concrete16",
+        material="concrete16", test="brazilian", count=6828, params="concrete16",
         gen=["disc"] + R1, deck="calibration/in.brazilian", vars=[],
         q=[("strength", "strength", 1e-6, "MPa")]),
     "M02_compression_cube40": dict(
@@ -105,15 +120,15 @@ TESTS = {
         vars=["-var", "specimen", "cube40"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E_cube40", "E", 1e-9, "GPa")]),
     "M02_compression_cylinder110x220": dict(
-        material="M02", test="compression_cylinder110x220", params="M02",
+        material="M02", test="compression_cylinder110x220", count=49627, params="M02",
         gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
     "M02_bending_prism40x40x160": dict(
-        material="M02", test="bending_prism40x40x160", params="M02",
+        material="M02", test="bending_prism40x40x160", count=13134, params="M02",
         gen=["prism"] + R2, deck="calibration/in.prism_bending", vars=[],
         q=[("peak_force", "peak_force", 1e-3, "kN")]),
     "C10_compression_cylinder110x220": dict(
-        material="C10", test="compression_cylinder110x220", params="C10",
+        material="C10", test="compression_cylinder110x220", count=46428, params="C10",
         gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E", "E", 1e-9, "GPa")]),
     # the D1 beam at radii 1-2 mm and 0.01 m/s: the cheapest beam, for the sensitivity to
@@ -125,7 +140,7 @@ TESTS = {
         q=[("peak_force", "peak_force", 1e-3, "kN"), ("cmod_at_peak", "cmod_peak", 1e6, "um"),
            ("tension_failures", "n_tension", 1.0, "-")]),
     "C10_brazilian": dict(
-        material="C10", test="brazilian", params="C10",
+        material="C10", test="brazilian", count=19639, params="C10",
         gen=["disc"] + R2, deck="calibration/in.brazilian", vars=[],
         q=[("strength", "strength", 1e-6, "MPa")]),
 }
@@ -141,7 +156,7 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
     d = os.path.join(outroot, proc, f"{name}_s{seed}")
     os.makedirs(d, exist_ok=True)
     spec = os.path.join(d, "specimen")
-    gcmd = ([PY, os.path.join(RUN_ROOT, "tools", "generate")] + t["gen"] + p["gen"]
+    gcmd = ([PY, os.path.join(RUN_ROOT, "tools", "generate")] + t["gen"] + procedure_gen(proc, t.get("count"))
             + ["--material", t["params"], "--seed", str(seed), "-q", "-o", spec])
     if not os.path.exists(spec + ".data"):
         subprocess.run(gcmd, check=True, cwd=ROOT)
