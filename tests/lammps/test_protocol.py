@@ -57,13 +57,23 @@ class Protocol(ct.LammpsTestCase):
         self.assertEqual(m["supports"], "roller")
 
     def test_bad_values_refused(self):
-        for var, val in (("protocol", "studdy"), ("supports", "pins")):
+        for var, val, needle in (("protocol", "studdy", "studdy"), ("supports", "pins", "pins"),
+                                 # contact friction off takes the platen's with it: the
+                                 # beam would rest on frictionless supports only
+                                 ("friction", "0", "mu_sup 0.0 and mu_plat 0")):
             txt = ct.run("include %s\n" % os.path.join(ct.ROOT, "examples", "calibration",
                                                        "in.prism_bending"),
                          os.path.join(self.work, "bad_" + var), expect_error=True,
                          variables={"root": ct.ROOT, "data": self.prism, var: val,
                                     "outdir": os.path.join(self.work, "bad_" + var)})
-            self.assertIn(val, txt)
+            self.assertIn(needle, txt)
+
+    def test_frictionless_contacts_with_platen_friction(self):
+        # friction 0 with the platen's friction given explicitly passes the guard and runs
+        out = os.path.join(self.work, "prism_mu0")
+        run_deck("calibration/in.prism_bending", self.work, data=self.prism, outdir=out,
+                 friction=0, mu_plat=0.5, maxsteps=200, ncheck=100, dumps=0)
+        self.assertEqual(int(results(out)["steps"]), 200)
 
     def test_wall_supports_balance(self):
         out = os.path.join(self.work, "prism_walls")
