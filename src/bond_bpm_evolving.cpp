@@ -438,30 +438,6 @@ void BondBPMEvolving::kinematics(int i1, int i2, const double *n_old, Kinematics
 
 /* ---------------------------------------------------------------------- */
 
-void BondBPMEvolving::apply(int i1, int i2, const double *f2, const double *t1, const double *t2,
-                            double ebond, const Kinematics &k)
-{
-  double **f = atom->f;
-  double **torque = atom->torque;
-  const int nlocal = atom->nlocal;
-  const int newton_bond = force->newton_bond;
-  if (newton_bond || i1 < nlocal) {
-    for (int c = 0; c < 3; c++) {
-      f[i1][c] -= f2[c];
-      torque[i1][c] += t1[c];
-    }
-  }
-  if (newton_bond || i2 < nlocal) {
-    for (int c = 0; c < 3; c++) {
-      f[i2][c] += f2[c];
-      torque[i2][c] += t2[c];
-    }
-  }
-  if (evflag)
-    ev_tally_xyz(i1, i2, nlocal, newton_bond, ebond, -f2[0], -f2[1], -f2[2], -k.r * k.n[0],
-                 -k.r * k.n[1], -k.r * k.n[2]);
-}
-
 void BondBPMEvolving::record_event(int i1, int i2, const double *xc, int mode, double energy,
                                    double mix)
 {

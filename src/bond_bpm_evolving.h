@@ -29,8 +29,10 @@
 #ifndef LMP_BOND_BPM_EVOLVING_H
 #define LMP_BOND_BPM_EVOLVING_H
 
+#include "atom.h"
 #include "bond_bpm.h"
 #include "cdem_bond_kinematics.h"
+#include "force.h"
 
 #include <string>
 #include <vector>
@@ -164,15 +166,41 @@ class BondBPMEvolving : public BondBPM {
   // by tag; returns 0 if the bond has no history yet
   int fetch_history(int &i, int &j, double *h);
 
-  // force f2 on i2 (f1 = -f2), torques t1 and t2; tally energy ebond
-  void apply(int i1, int i2, const double *f2, const double *t1, const double *t2, double ebond,
-             const Kinematics &k);
+  // force f2 on i2 (f1 = -f2), torques t1 and t2; tally energy ebond.  Inline (below):
+  // called on every bond-step from the styles' bond_step, whose just-built f2, t1, t2 a
+  // call would read back from memory
+  inline void apply(int i1, int i2, const double *f2, const double *t1, const double *t2,
+                    double ebond, const Kinematics &k);
   void record_event(int i1, int i2, const double *xc, int mode, double energy, double mix);
   // per-atom map: largest damage a bond of the atom ever reached (1 = failed)
   void set_damage(int i1, int i2, double d);
   // parse one style keyword at arg[iarg]; return the number of words used, 0 if unknown
   virtual int parse_keyword(int narg, char **arg, int iarg);
 };
+
+void BondBPMEvolving::apply(int i1, int i2, const double *f2, const double *t1, const double *t2,
+                            double ebond, const Kinematics &k)
+{
+  double **f = atom->f;
+  double **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+  if (newton_bond || i1 < nlocal) {
+    for (int c = 0; c < 3; c++) {
+      f[i1][c] -= f2[c];
+      torque[i1][c] += t1[c];
+    }
+  }
+  if (newton_bond || i2 < nlocal) {
+    for (int c = 0; c < 3; c++) {
+      f[i2][c] += f2[c];
+      torque[i2][c] += t2[c];
+    }
+  }
+  if (evflag)
+    ev_tally_xyz(i1, i2, nlocal, newton_bond, ebond, -f2[0], -f2[1], -f2[2], -k.r * k.n[0],
+                 -k.r * k.n[1], -k.r * k.n[2]);
+}
 
 }    // namespace LAMMPS_NS
 

@@ -134,7 +134,8 @@ int BondBPMParallel::coeff_doubles() const
   return NPARALLEL;
 }
 
-cdem::ParallelBondSection BondBPMParallel::section(int type, int i1, int i2) const
+// inline: called on every bond-step, and only from this file
+inline cdem::ParallelBondSection BondBPMParallel::section(int type, int i1, int i2) const
 {
   return cdem::make_section(params[type], atom->radius[i1], atom->radius[i2], thickness, dim);
 }
@@ -191,14 +192,17 @@ int BondBPMParallel::bond_step(int type, int i1, int i2, const Kinematics &k, do
   }
   if (out.removed) return 0;
 
-  // force on i2, torques on both (contact-point arms d1 n and -d2 n); moments from the state
-  double f2[3], t1[3], t2[3], nxfs[3];
-  for (int c = 0; c < 3; c++) f2[c] = -out.fn * k.n[c] + out.fs[c];
-  cdem::cross(k.n, out.fs, nxfs);
-  for (int c = 0; c < 3; c++) {
-    t2[c] = s->mb[c] + s->mt * k.n[c] - k.d2 * nxfs[c];
-    t1[c] = -s->mb[c] - s->mt * k.n[c] - k.d1 * nxfs[c];
-  }
+  // force on i2, torques on both (contact-point arms d1 n and -d2 n); moments from the state.
+  // Written with scalar temporaries: a vector just stored element by element and read back
+  // two elements at a time (out.fs, n x fs) stalled the CPU's store-to-load forwarding
+  const double n0 = k.n[0], n1 = k.n[1], n2 = k.n[2], fn = out.fn;
+  const double fs0 = out.fs[0], fs1 = out.fs[1], fs2 = out.fs[2];
+  const double x0 = n1 * fs2 - n2 * fs1, x1 = n2 * fs0 - n0 * fs2, x2 = n0 * fs1 - n1 * fs0;
+  const double mt = s->mt, m0 = s->mb[0] + mt * n0, m1 = s->mb[1] + mt * n1,
+               m2 = s->mb[2] + mt * n2;
+  const double f2[3] = {-fn * n0 + fs0, -fn * n1 + fs1, -fn * n2 + fs2};
+  const double t2[3] = {m0 - k.d2 * x0, m1 - k.d2 * x1, m2 - k.d2 * x2};
+  const double t1[3] = {-m0 - k.d1 * x0, -m1 - k.d1 * x1, -m2 - k.d1 * x2};
   const double ebond = eflag ? cdem::stored_energy(g, *s, moments) : 0.0;
   apply(i1, i2, f2, t1, t2, ebond, k);
   return 1;

@@ -199,14 +199,14 @@ int BondBPMSoftening::bond_step(int type, int i1, int i2, const Kinematics &k, d
   if (out.removed) return 0;
   if (damage_flag) set_damage(i1, i2, s->D);
 
-  // force on i2; torques from the shear force at the contact point (arms d1 n, -d2 n)
-  double f2[3], t1[3], t2[3], nxfs[3];
-  for (int c = 0; c < 3; c++) f2[c] = -out.fn * k.n[c] + out.fs[c];
-  cdem::cross(k.n, out.fs, nxfs);
-  for (int c = 0; c < 3; c++) {
-    t2[c] = -k.d2 * nxfs[c];
-    t1[c] = -k.d1 * nxfs[c];
-  }
+  // force on i2; torques from the shear force at the contact point (arms d1 n, -d2 n).
+  // Scalar temporaries, as in BondBPMParallel::bond_step (store-to-load forwarding)
+  const double n0 = k.n[0], n1 = k.n[1], n2 = k.n[2], fn = out.fn;
+  const double fs0 = out.fs[0], fs1 = out.fs[1], fs2 = out.fs[2];
+  const double x0 = n1 * fs2 - n2 * fs1, x1 = n2 * fs0 - n0 * fs2, x2 = n0 * fs1 - n1 * fs0;
+  const double f2[3] = {-fn * n0 + fs0, -fn * n1 + fs1, -fn * n2 + fs2};
+  const double t2[3] = {-k.d2 * x0, -k.d2 * x1, -k.d2 * x2};
+  const double t1[3] = {-k.d1 * x0, -k.d1 * x1, -k.d1 * x2};
   const double ebond = eflag ? cdem::stored_energy(g, *s, inc.un) : 0.0;
   apply(i1, i2, f2, t1, t2, ebond, k);
   return 1;

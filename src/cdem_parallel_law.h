@@ -179,7 +179,9 @@ inline ParamError ParallelBondParams::validate() const
 inline ParallelBondSection make_section(const ParallelBondParams &p, double Ri, double Rj,
                                         double thickness, int dim)
 {
-  ParallelBondSection g{};
+  // (every field set by name, no value-initialisation; the two divisions independent of
+  // each other: this runs once per bond and step)
+  ParallelBondSection g;
   g.dim = dim;
   g.L = Ri + Rj;
   g.Rb = p.lambda * std::min(Ri, Rj);
@@ -194,7 +196,7 @@ inline ParallelBondSection make_section(const ParallelBondParams &p, double Ri, 
     g.J = detail::pi * r2 * r2 / 2.0;
   }
   g.kn = p.Eb / g.L;
-  g.ks = g.kn / p.kappa_b;
+  g.ks = p.Eb / (g.L * p.kappa_b);
   return g;
 }
 
