@@ -55,6 +55,9 @@ def beam_setting(knob, setting, reference, **kw):
     return s
 
 
+#: the seeds of the paired deck-knob comparisons (the first is the base's)
+PAIRED_SEEDS = (2, 3, 4)
+
 SETTINGS = (
     # the layout scatter every other change is read against
     [beam_setting("seed", "seed%d" % k, "mean of seeds 1-5", seed=k) for k in (1, 2, 3, 4, 5)]
@@ -94,8 +97,24 @@ SETTINGS = (
     # local damping; reference the study's 0.7 (= the base)
     + [beam_setting("damping", "damping%g" % d, "damping0.7", vars={"damping": d})
        for d in (0.5, 0.8)]
-    + [beam_setting("friction", "friction_off", "friction_on (base)", vars={"friction": 0})]
+    # contact friction off, the platen's kept (0.5 = C10's ct_mu): friction 0 alone would
+    # take the platen's too, and the deck refuses a beam that nothing holds sideways
+    + [beam_setting("friction", "friction_off", "friction_on (base)",
+                    vars={"friction": 0, "mu_plat": 0.5})]
     + [beam_setting("moments", "moments_off", "moments_on (base)", vars={"moments": 0})]
+    # the deck knobs again on the layouts of seeds 3 and 4 (setting name + "_s<seed>"),
+    # each against the base or reference run of its own seed: a paired change over three
+    # seeds (2-4), which collect() averages
+    + [beam_setting(knob, "%s_s%d" % (setting, k), ref % k, seed=k, **kw)
+       for k in PAIRED_SEEDS[1:]
+       for knob, setting, ref, kw in (
+           ("rate", "v0.002", "v0.002_s%d", dict(vplaten=0.002)),
+           ("rate", "v0.005", "v0.002_s%d", dict(vplaten=0.005)),
+           ("dtf", "dtf0.5", "dtf0.5_s%d", dict(vars={"dtf": 0.5})),
+           ("damping", "damping0.5", "seed%d", dict(vars={"damping": 0.5})),
+           ("damping", "damping0.8", "seed%d", dict(vars={"damping": 0.8})),
+           ("friction", "friction_off", "seed%d", dict(vars={"friction": 0, "mu_plat": 0.5})),
+           ("moments", "moments_off", "seed%d", dict(vars={"moments": 0})))]
     # 2D vs 3D: the 40 mm M02 cube at radii 0.75-1.5 mm, reference the 2D square
     + [dict(kind="cube", knob="dim", setting="2D", reference="2D", dim=2, seed=1),
        dict(kind="cube", knob="dim", setting="3D", reference="2D", dim=3, seed=1)]
@@ -106,6 +125,12 @@ BASE_ALIASES = [("resolution", "r1-2", "r0.5-1"), ("rate", "v0.01", "v0.002"),
                 ("dtf", "dtf1", "dtf0.5"), ("damping", "damping0.7", "damping0.7"),
                 ("friction", "friction_on (base)", "friction_on (base)"),
                 ("moments", "moments_on (base)", "moments_on (base)")]
+# ... and the base run of seed k stands for the unchanged deck knobs of that seed
+SEED_ALIASES = [(k, knob, setting + "_s%d" % k, ref % k) for k in PAIRED_SEEDS[1:]
+                for knob, setting, ref in (("rate", "v0.01", "v0.002_s%d"),
+                                           ("dtf", "dtf1", "dtf0.5_s%d"))]
+#: knobs whose settings are paired over PAIRED_SEEDS (one mean row per setting)
+PAIRED_KNOBS = ("rate", "dtf", "damping", "friction", "moments")
 
 
 def memory_mb(log):
@@ -284,6 +309,11 @@ def cmd_collect(a):
         for knob, setting, ref in BASE_ALIASES:
             runs.setdefault((knob, setting), dict(base, knob=knob, setting=setting))
             ref_of[(knob, setting)] = ref
+    for k, knob, setting, ref in SEED_ALIASES:
+        b = runs.get(("seed", "seed%d" % k))
+        if b:
+            runs.setdefault((knob, setting), dict(b, knob=knob, setting=setting))
+            ref_of[(knob, setting)] = ref
     seeds = [float(r["peak_kN"]) for (k, _), r in runs.items() if k == "seed"]
     seed_cmod = [float(r["cmod_peak_um"]) for (k, _), r in runs.items() if k == "seed"]
 
@@ -293,7 +323,7 @@ def cmd_collect(a):
         if ref.startswith("uniform "):
             ref = ref.split()[1]
             knob = "resolution"
-        r = runs.get((knob, ref))
+        r = runs.get(("seed", ref) if re.fullmatch(r"seed\d+", ref) else (knob, ref))
         if r is None:
             return None, None, None
         return _f(r["peak_kN"]), _f(r["cmod_peak_um"]), _f(r["wall_s"])
@@ -324,6 +354,7 @@ def cmd_collect(a):
                         cmod_peak_change_pct="%.2f" % (100 * statistics.stdev(seed_cmod) / statistics.mean(seed_cmod)),
                         wall_s="", wall_ratio="", mem_MB="",
                         reference="coefficient of variation", source="bench/accuracy/runs.csv"))
+    out += paired_rows(out)
     out += external_rows()
     with open(ATLAS, "w", newline="") as fh:
         w = csv.DictWriter(fh, ATLAS_FIELDS)
@@ -335,6 +366,45 @@ def cmd_collect(a):
             r["knob"], r["setting"], r["peak_kN"], r["peak_change_pct"],
             r["cmod_peak_change_pct"], r["wall_s"], r["reference"]))
     return 0
+
+
+def paired_rows(rows):
+    """One row per deck-knob setting measured on every seed of PAIRED_SEEDS: the mean and
+    sample sd of its paired changes (each against the reference run of its own seed)."""
+    groups = {}
+    for r in rows:
+        if r["knob"] not in PAIRED_KNOBS or not r["peak_change_pct"]:
+            continue
+        m = re.fullmatch(r"(.*)_s(\d+)", r["setting"])
+        name, seed = (m.group(1), int(m.group(2))) if m else (r["setting"], PAIRED_SEEDS[0])
+        name = name.replace(" (base)", "")
+        if seed in PAIRED_SEEDS and str(r["seed"]) == str(seed):
+            groups.setdefault((r["knob"], name), {})[seed] = r
+    out = []
+    for (knob, name), by_seed in groups.items():
+        if len(by_seed) < len(PAIRED_SEEDS):
+            continue
+        rs = [by_seed[k] for k in PAIRED_SEEDS]
+        dp = [float(r["peak_change_pct"]) for r in rs]
+        dc = [float(r["cmod_peak_change_pct"]) for r in rs if r["cmod_peak_change_pct"]]
+        if all(abs(x) < 1e-9 for x in dp):      # the reference itself
+            continue
+        ratios = [float(r["wall_ratio"]) for r in rs if r["wall_ratio"]]
+        out.append(dict(
+            knob=knob, setting="%s (mean of seeds %s)" % (name, ",".join(map(str, PAIRED_SEEDS))),
+            specimen=rs[0]["specimen"].split(" D1_")[0] + " " + R, seed="",
+            particles="", steps="%.0f" % statistics.mean(float(r["steps"]) for r in rs),
+            peak_kN="%.4g" % statistics.mean(float(r["peak_kN"]) for r in rs),
+            peak_change_pct="%.2f" % statistics.mean(dp),
+            cmod_peak_change_pct="%.2f" % statistics.mean(dc) if len(dc) == len(rs) else "",
+            wall_s="%.0f" % statistics.mean(float(r["wall_s"]) for r in rs),
+            wall_ratio="%.3f" % statistics.mean(ratios) if len(ratios) == len(rs) else "",
+            mem_MB="",
+            reference="paired, per seed against %s; sd of the peak change %.2f %%; seeds %s" % (
+                rs[0]["reference"], statistics.stdev(dp),
+                " / ".join("%+.2f" % x for x in dp)),
+            source="bench/accuracy/runs.csv (mean)"))
+    return out
 
 
 def pareto(points):
