@@ -70,6 +70,10 @@ PROCEDURES = {
     # ... 0.02 rmin: bonds nearly only between touching particles
     "volume083_gap002": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.02"],
                              protocol="study"),
+    # ... with the Brazilian disc between curved jaws of radius 1.5 R (ISRM) instead of
+    # flat platens (the deck's platen variable; the other decks ignore it)
+    "volume083_jaw": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                          vars=["-var", "platen", "jaw"]),
     # volume-uniform radii packed at the particle count the study states for the specimen
     # (the packing fraction follows; above jamming the most overlapped particles go)
     "volume_count": dict(gen=["--radius-dist", "volume", "--count", "{count}"], protocol="study"),
