@@ -33,6 +33,9 @@
 #                    beam is elastic, then vplaten; servo: 5 x vplaten whenever every bond is
 #                    far from its strength; doc/examples.md "Adaptive loading rate", "Servo
 #                    loading rate")
+#   --mfloor R       mass floor (m; default 0 = off): the particles lighter than one of radius
+#                    R get its mass, dt grows by R / rmin (doc/examples.md, "Quasi-static
+#                    loading"; its accuracy in bench/accuracy, knob mfloor)
 #   --size D1|D2|D3  beam (default D1)     --material M02|C05|C10|C20 (default C10)
 #   --bond parallel|softening (default parallel)   --seed N (default 1)   --np N (default 2)
 #   --skip-build     do not run tools/build.sh (use the lmp already built)
@@ -41,7 +44,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.002; rate=adaptive; size=D1; material=C10; bond=parallel
-seed=1; np=2; build=1; extra=(); band=(); ckpt=(); rdist=volume; supports=wall
+seed=1; np=2; build=1; extra=(); band=(); ckpt=(); rdist=volume; supports=wall; mfloor=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
@@ -55,6 +58,7 @@ while [ $# -gt 0 ]; do
     --rmax) rmax=$2; shift 2 ;;
     --vplaten) vplaten=$2; shift 2 ;;
     --rate) rate=$2; shift 2 ;;
+    --mfloor) mfloor=$2; shift 2 ;;
     --size) size=$2; shift 2 ;;
     --material) material=$2; shift 2 ;;
     --bond) bond=$2; shift 2 ;;
@@ -62,7 +66,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,41p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -98,7 +102,7 @@ $PY -m cdem.run --np "$np" --log "$out/log.lammps" --stdout "$out/stdout.txt" \
     --command-file "$out/command.txt" --progress "[main] " examples/beam/in.beam -- \
     -var root "$root" -var data "$spec" -var material "$material" -var bond "$bond" \
     -var vplaten "$vplaten" -var rate "$rate" -var outdir "$out" -var protocol study \
-    -var supports "$supports" "${ckpt[@]}" "${extra[@]}" || rc=$?
+    -var supports "$supports" -var mfloor "$mfloor" "${ckpt[@]}" "${extra[@]}" || rc=$?
 grep -h '^WARNING: quasi-static' "$out/log.lammps" 2>/dev/null > "$out/qs_warnings.txt" || true
 if [ $rc != 0 ]; then
   echo "[main] LAMMPS failed: see $out/log.lammps and $out/stdout.txt" >&2

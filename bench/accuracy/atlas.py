@@ -115,6 +115,20 @@ SETTINGS = (
            ("damping", "damping0.8", "seed%d", dict(vars={"damping": 0.8})),
            ("friction", "friction_off", "seed%d", dict(vars={"friction": 0, "mu_plat": 0.5})),
            ("moments", "moments_off", "seed%d", dict(vars={"moments": 0})))]
+    # mass floor (doc/examples.md "Mass floor"): the disks lighter than one of radius mfloor
+    # get its mass, dt grows with mfloor / rmin; each seed against its constant 0.002 m/s run
+    # (a reference "knob:setting" names a run of another knob)
+    + [beam_setting("mfloor", name + ("" if k == PAIRED_SEEDS[0] else "_s%d" % k),
+                    "rate:v0.002" + ("" if k == PAIRED_SEEDS[0] else "_s%d" % k), seed=k,
+                    vplaten=0.002, vars=dict(v, mfloor=mf))
+       for k in PAIRED_SEEDS
+       for name, mf, v in (("mfloor_rmax", 2e-3, {}), ("mfloor_1.5rmin", 1.5e-3, {}),
+                           ("mfloor_rmax_adaptive", 2e-3, {"rate": "adaptive"}))]
+    # larger time-step factors at the study's rate, against dtf 1 at constant 0.002 m/s
+    + [beam_setting("dtf", name + ("" if k == PAIRED_SEEDS[0] else "_s%d" % k),
+                    "rate:v0.002" + ("" if k == PAIRED_SEEDS[0] else "_s%d" % k), seed=k,
+                    vplaten=0.002, vars={"dtf": f})
+       for k in PAIRED_SEEDS for name, f in (("dtf1.5_v0.002", 1.5),)]
     # 2D vs 3D: the 40 mm M02 cube at radii 0.75-1.5 mm, reference the 2D square
     + [dict(kind="cube", knob="dim", setting="2D", reference="2D", dim=2, seed=1),
        dict(kind="cube", knob="dim", setting="3D", reference="2D", dim=3, seed=1)]
@@ -130,7 +144,7 @@ SEED_ALIASES = [(k, knob, setting + "_s%d" % k, ref % k) for k in PAIRED_SEEDS[1
                 for knob, setting, ref in (("rate", "v0.01", "v0.002_s%d"),
                                            ("dtf", "dtf1", "dtf0.5_s%d"))]
 #: knobs whose settings are paired over PAIRED_SEEDS (one mean row per setting)
-PAIRED_KNOBS = ("rate", "dtf", "damping", "friction", "moments")
+PAIRED_KNOBS = ("rate", "dtf", "damping", "friction", "moments", "mfloor")
 
 
 def memory_mb(log):
@@ -323,6 +337,8 @@ def cmd_collect(a):
         if ref.startswith("uniform "):
             ref = ref.split()[1]
             knob = "resolution"
+        if ":" in ref:
+            knob, ref = ref.split(":", 1)
         r = runs.get(("seed", ref) if re.fullmatch(r"seed\d+", ref) else (knob, ref))
         if r is None:
             return None, None, None

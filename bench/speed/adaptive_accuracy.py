@@ -119,8 +119,12 @@ def main(argv=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axs = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.6), squeeze=False)
-    for ax, r in zip(axs[0], rows):
+    ncol = min(len(rows), 3)                     # rows of three panels
+    nrow = -(-len(rows) // ncol)
+    fig, axs = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.6 * nrow), squeeze=False)
+    for ax in axs.flat[len(rows):]:
+        ax.set_visible(False)
+    for ax, r in zip(axs.flat, rows):
         fr, cr, ft, ct, kr, er = r["data"]
         ax.plot(1e6 * cr[:er + 1], fr[:er + 1] / 1e3, "k-", lw=1.2, label="constant (reference)")
         ax.plot(1e6 * ct, ft / 1e3, "r--", lw=1.0, label=a.label)
