@@ -77,6 +77,13 @@ PROCEDURES = {
     # volume-uniform radii packed at the particle count the study states for the specimen
     # (the packing fraction follows; above jamming the most overlapped particles go)
     "volume_count": dict(gen=["--radius-dist", "volume", "--count", "{count}"], protocol="study"),
+    # volume083 with the two speed knobs of the decks: every particle at least as heavy as
+    # one of the test's largest radius ({rmax}: dt x rmax/rmin) and the time-step factor 1.3
+    # (doc/examples.md, "Quasi-static loading"). 1.3, not 1.5: with every particle raised
+    # the masses are equal, and 1.4 is already unstable on the three-phase concrete16
+    # (doc/theory/motion_damping.md, "Time step")
+    "volume083_fast": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                           vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.3"]),
 }
 
 
@@ -150,6 +157,19 @@ TESTS = {
 }
 
 
+def procedure_vars(proc, t):
+    """Deck variables of a procedure; '{rmax}' becomes the test's largest radius."""
+    rmax = t["gen"][t["gen"].index("--rmax") + 1] if "--rmax" in t["gen"] else None
+    out = []
+    for x in PROCEDURES[proc].get("vars", []):
+        if x == "{rmax}":
+            if rmax is None:
+                raise SystemExit(f"procedure {proc} needs --rmax in the generator options of the test")
+            x = rmax
+        out.append(x)
+    return out
+
+
 def lmp_path():
     return lmprun.find_lmp()
 
@@ -168,7 +188,7 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
         os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, mpirun=None,
         variables={"root": RUN_ROOT, "data": spec, "outdir": d, "material": t["params"],
                    "protocol": p["protocol"], "dumps": "0"},
-        args=t["vars"] + p.get("vars", []) + extra_vars
+        args=t["vars"] + procedure_vars(proc, t) + extra_vars
         + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
     res_path = os.path.join(d, "results.txt")
     old = lammps_io.read_keyvalue(res_path) if reuse and os.path.exists(res_path) else {}

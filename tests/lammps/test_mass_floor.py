@@ -127,6 +127,82 @@ write_dump all custom {o}/m.txt id radius mass modify format float %.17g
         self.assertLess(np.max(np.abs(f1i - f0[sel])) / fmax, 0.02)
 
 
+class FloorTimeStepLimit(ct.LammpsTestCase):
+    """With every particle raised to the floor the masses are equal, and the local (Cundall)
+    damping of the decks lowers the stable time-step factor below the polydisperse packing's:
+    on the three-phase concrete16 (aggregate contact modulus 2x the mortar's), radii 0.5-0.75
+    mm, a 40 mm square, floor 0.75 mm (all 1104 disks raised), damping/cundall 0.7, free
+    vibration from a random displacement of 1e-7 m, 3000 steps:
+    - f = 1.3 (the cap dtf_floor_max): the kinetic energy of the last 1000 steps is below
+      1e-3 of that of the first 1000 (it decays), and its maximum is below 2x that of f = 1.0
+      (no energy is made);
+    - f = 1.5 with the cap raised: its maximum is more than 1e3 x that of f = 1.0 (bonds
+      break within 100 steps);
+    - f = 1.5 without the cap raised: the deck stops with an error naming dtf 1.5."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.spec = generate(os.path.join(Specimens.make(), "c16_cube_dt"), "rect", "--width",
+                            "0.04", "--height", "0.04", "--material", "concrete16", "--rmin",
+                            "0.5e-3", "--rmax", "0.75e-3", "--radius-dist", "volume",
+                            "--seed", "1")
+
+    def vibrate(self, name, dtf, **extra):
+        out = os.path.join(self.work, name)
+        os.makedirs(out, exist_ok=True)
+        deck = f"""include {COMMON}/setup.lmp
+displace_atoms all random 1e-7 1e-7 0 4711 units box
+fix nve all nve/sphere disc
+fix e2d all enforce2d
+fix damp all damping/cundall 0.7 0.7
+compute kt all ke
+compute er all erotate/sphere
+variable ek equal c_kt+c_er
+thermo_style custom step v_ek
+thermo_modify format float %.10g norm no
+thermo 50
+run 3000
+"""
+        v = {"root": ct.ROOT, "data": self.spec, "material": "concrete16", "mfloor": 0.75e-3,
+             "dtf": dtf}
+        v.update(extra)
+        return ct.run(deck, out, variables=v)
+
+    def energy(self, log):
+        ek = ct.thermo_rows(log, 2)
+        ek = ek[(ek[:, 0] % 50 == 0) & (ek[:, 0] <= 3000)]
+        self.assertEqual(len(ek), 61)
+        self.assertTrue(np.all(np.isfinite(ek[:, 1])))
+        return ek[:, 0], ek[:, 1]
+
+    def test_cap_stable_and_above_it_unstable(self):
+        log = self.vibrate("f1.3", 1.3)
+        m = re.search(r"mass floor \S+ m: (\d+) of (\d+) particles raised", log)
+        self.assertIsNotNone(m)
+        self.assertEqual(m.group(1), m.group(2))              # every mass equal
+        s13, e13 = self.energy(log)
+        _, e10 = self.energy(self.vibrate("f1.0", 1.0))
+        _, e15 = self.energy(self.vibrate("f1.5", 1.5, dtf_floor_max=2))
+        decay = e13[s13 > 2000].max() / e13[(s13 > 0) & (s13 <= 1000)].max()
+        print("f 1.3: last/first 1000 steps %.3g; max kinetic energy / that of f 1.0: "
+              "f 1.3 %.3g, f 1.5 %.3g" % (decay, e13.max() / e10.max(), e15.max() / e10.max()))
+        self.assertGreater(e10.max(), 0)
+        self.assertLess(decay, 1e-3)                          # damped out
+        self.assertLess(e13.max(), 2 * e10.max())             # no energy made
+        self.assertGreater(e15.max(), 1e3 * e10.max())        # the control diverges
+
+    def test_above_cap_refused(self):
+        out = os.path.join(self.work, "refused")
+        txt = ct.run("include %s/setup.lmp\n" % COMMON, out, expect_error=True,
+                     variables={"root": ct.ROOT, "data": self.spec, "material": "concrete16",
+                                "mfloor": 0.75e-3, "dtf": 1.5})
+        self.assertIn("dtf 1.5 with mfloor 0.00075", txt)
+        txt = ct.run("include %s/setup.lmp\n" % COMMON, os.path.join(self.work, "dtf0"),
+                     expect_error=True, variables={"root": ct.ROOT, "data": self.spec,
+                                                   "material": "concrete16", "dtf": 0})
+        self.assertIn("dtf 0: need > 0", txt)
+
+
 class MassFloor3D(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
@@ -134,7 +210,7 @@ class MassFloor3D(ct.LammpsTestCase):
                                     "0.03", "--height", "0.03", "--b", "0.03", "--rmin", "2e-3",
                                     "--rmax", "3e-3", "--seed", "3")
 
-    def vibrate(self, name, mfloor, dtf=1.0):
+    def vibrate(self, name, mfloor, dtf=1.0, cap=1.3):
         """Setup with dim 3, masses dumped, a random displacement of 1e-7 m, no damping."""
         out = os.path.join(self.work, name)
         os.makedirs(out, exist_ok=True)
@@ -152,7 +228,8 @@ thermo 50
 run 3000
 """
         log = ct.run(deck, out, variables={"root": ct.ROOT, "data": self.spec, "dim": 3,
-                                           "material": "M02", "mfloor": mfloor, "dtf": dtf})
+                                           "material": "M02", "mfloor": mfloor, "dtf": dtf,
+                                           "dtf_floor_max": cap})
         rows = np.loadtxt(os.path.join(out, "m.txt"), skiprows=9)
         rho = float(re.search(r"^rho_model (\S+)", log, re.M).group(1))
         ek = ct.thermo_rows(log, 2)
@@ -181,7 +258,7 @@ run 3000
         # control: three times the step (f = 3) with the floor is unstable by this measure
         # (it grows until atoms leave the box, which LAMMPS stops with "Lost atoms")
         try:
-            _, _, _, _, ek3 = self.vibrate("f3", rf, dtf=3.0)
+            _, _, _, _, ek3 = self.vibrate("f3", rf, dtf=3.0, cap=4.0)
             g3 = self.growth(ek3) if np.all(np.isfinite(ek3[:, 1])) else np.inf
         except ct.LammpsError as e:
             self.assertIn("Lost atoms", str(e))
