@@ -32,6 +32,28 @@ from test_examples import Specimens, generate, run_deck
 COMMON = os.path.join(ct.ROOT, "examples", "common")
 
 
+def vibration_deck(out, dim, damping=None, dump_masses=False):
+    """The decks' set-up, then free vibration for 3000 steps from a random displacement of
+    1e-7 m (2D: in the plane), optionally with the decks' local damping; thermo prints the
+    kinetic energy (translation + rotation) every 50 steps."""
+    lines = [f"include {COMMON}/setup.lmp"]
+    if dump_masses:
+        lines += ['print "rho_model ${rho_model}"',
+                  f"write_dump all custom {out}/m.txt id radius mass modify format float %.17g"]
+    if dim == 2:
+        lines += ["displace_atoms all random 1e-7 1e-7 0 4711 units box",
+                  "fix nve all nve/sphere disc", "fix e2d all enforce2d"]
+    else:
+        lines += ["displace_atoms all random 1e-7 1e-7 1e-7 4711 units box",
+                  "fix nve all nve/sphere"]
+    if damping is not None:
+        lines.append(f"fix damp all damping/cundall {damping} {damping}")
+    lines += ["compute kt all ke", "compute er all erotate/sphere", "variable ek equal c_kt+c_er",
+              "thermo_style custom step v_ek", "thermo_modify format float %.10g norm no",
+              "thermo 50", "run 3000"]
+    return "\n".join(lines) + "\n"
+
+
 def dt_of(log):
     return float(re.search(r"dt_stable \S+ s, dt (\S+) s", log).group(1))
 
@@ -150,19 +172,7 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
     def vibrate(self, name, dtf, **extra):
         out = os.path.join(self.work, name)
         os.makedirs(out, exist_ok=True)
-        deck = f"""include {COMMON}/setup.lmp
-displace_atoms all random 1e-7 1e-7 0 4711 units box
-fix nve all nve/sphere disc
-fix e2d all enforce2d
-fix damp all damping/cundall 0.7 0.7
-compute kt all ke
-compute er all erotate/sphere
-variable ek equal c_kt+c_er
-thermo_style custom step v_ek
-thermo_modify format float %.10g norm no
-thermo 50
-run 3000
-"""
+        deck = vibration_deck(out, dim=2, damping=0.7)
         v = {"root": ct.ROOT, "data": self.spec, "material": "concrete16", "mfloor": 0.75e-3,
              "dtf": dtf}
         v.update(extra)
@@ -214,19 +224,7 @@ class MassFloor3D(ct.LammpsTestCase):
         """Setup with dim 3, masses dumped, a random displacement of 1e-7 m, no damping."""
         out = os.path.join(self.work, name)
         os.makedirs(out, exist_ok=True)
-        deck = f"""include {COMMON}/setup.lmp
-print "rho_model ${{rho_model}}"
-write_dump all custom {out}/m.txt id radius mass modify format float %.17g
-displace_atoms all random 1e-7 1e-7 1e-7 4711 units box
-fix nve all nve/sphere
-compute kt all ke
-compute er all erotate/sphere
-variable ek equal c_kt+c_er
-thermo_style custom step v_ek
-thermo_modify format float %.10g norm no
-thermo 50
-run 3000
-"""
+        deck = vibration_deck(out, dim=3, dump_masses=True)
         log = ct.run(deck, out, variables={"root": ct.ROOT, "data": self.spec, "dim": 3,
                                            "material": "M02", "mfloor": mfloor, "dtf": dtf,
                                            "dtf_floor_max": cap})
