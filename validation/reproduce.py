@@ -77,13 +77,20 @@ PROCEDURES = {
     # volume-uniform radii packed at the particle count the study states for the specimen
     # (the packing fraction follows; above jamming the most overlapped particles go)
     "volume_count": dict(gen=["--radius-dist", "volume", "--count", "{count}"], protocol="study"),
-    # volume083 with the two speed knobs of the decks: every particle at least as heavy as
-    # one of the test's largest radius ({rmax}: dt x rmax/rmin) and the time-step factor 1.3
-    # (doc/examples.md, "Quasi-static loading"). 1.3, not 1.5: with every particle raised
-    # the masses are equal, and 1.4 is already unstable on the three-phase concrete16
-    # (doc/theory/motion_damping.md, "Time step")
-    "volume083_fast": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
-                           vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.3"]),
+    # volume083 with the decks' speed knobs: every particle at least as heavy as one of the
+    # test's largest radius ({rmax}: dt x rmax/rmin), and/or the time-step factor 1.3
+    # (doc/examples.md, "Quasi-static loading"). Both together need the cap raised
+    # (dtf_floor_max, default 1.2): with every mass equal, 1.3 is inside the band where the
+    # local damping leaves a fast mode alive, and the concrete16 cylinder came out 7 %
+    # stiffer (doc/theory/motion_damping.md, "Stable time step"); measured, not for use
+    "volume083_floor": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                            vars=["-var", "mfloor", "{rmax}"]),
+    "volume083_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                             vars=["-var", "dtf", "1.3"]),
+    "volume083_floor_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
+                                   protocol="study",
+                                   vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.3",
+                                         "-var", "dtf_floor_max", "1.3"]),
 }
 
 

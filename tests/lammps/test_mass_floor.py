@@ -154,12 +154,13 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
     damping of the decks lowers the stable time-step factor below the polydisperse packing's:
     on the three-phase concrete16 (aggregate contact modulus 2x the mortar's), radii 0.5-0.75
     mm, a 40 mm square, floor 0.75 mm (all 1104 disks raised), damping/cundall 0.7, free
-    vibration from a random displacement of 1e-7 m, 3000 steps:
-    - f = 1.3 (the cap dtf_floor_max): the kinetic energy of the last 1000 steps is below
-      1e-3 of that of the first 1000 (it decays), and its maximum is below 2x that of f = 1.0
-      (no energy is made);
-    - f = 1.5 with the cap raised: its maximum is more than 1e3 x that of f = 1.0 (bonds
-      break within 100 steps);
+    vibration from a random displacement of 1e-7 m, 3000 steps, kinetic energy every 50:
+    - f = 1.2 (the cap dtf_floor_max): the largest kinetic energy of the last 1000 steps is
+      below 1e-9 of that of the first 1000 (measured ~1e-16: it decays to round-off);
+    - f = 1.3, just above the cap: above 1e-9 (measured ~6e-7: a mode the damping does not
+      take out; at this factor a floored concrete16 cylinder came out 7 % stiffer);
+    - f = 1.5 with the cap raised: its largest kinetic energy is more than 1e3 x that of
+      f = 1.0 (bonds break within 100 steps), and f = 1.2 stays below 2x that of f = 1.0;
     - f = 1.5 without the cap raised: the deck stops with an error naming dtf 1.5."""
 
     @classmethod
@@ -186,19 +187,24 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
         return ek[:, 0], ek[:, 1]
 
     def test_cap_stable_and_above_it_unstable(self):
-        log = self.vibrate("f1.3", 1.3)
+        log = self.vibrate("f1.2", 1.2)
         m = re.search(r"mass floor \S+ m: (\d+) of (\d+) particles raised", log)
         self.assertIsNotNone(m)
         self.assertEqual(m.group(1), m.group(2))              # every mass equal
-        s13, e13 = self.energy(log)
+        s12, e12 = self.energy(log)
+        s13, e13 = self.energy(self.vibrate("f1.3", 1.3, dtf_floor_max=1.3))
         _, e10 = self.energy(self.vibrate("f1.0", 1.0))
         _, e15 = self.energy(self.vibrate("f1.5", 1.5, dtf_floor_max=2))
-        decay = e13[s13 > 2000].max() / e13[(s13 > 0) & (s13 <= 1000)].max()
-        print("f 1.3: last/first 1000 steps %.3g; max kinetic energy / that of f 1.0: "
-              "f 1.3 %.3g, f 1.5 %.3g" % (decay, e13.max() / e10.max(), e15.max() / e10.max()))
+
+        def decay(s, e):
+            return e[s > 2000].max() / e[(s > 0) & (s <= 1000)].max()
+        print("last/first 1000 steps: f 1.2 %.3g, f 1.3 %.3g; max kinetic energy / that of "
+              "f 1.0: f 1.2 %.3g, f 1.5 %.3g" % (decay(s12, e12), decay(s13, e13),
+                                                 e12.max() / e10.max(), e15.max() / e10.max()))
         self.assertGreater(e10.max(), 0)
-        self.assertLess(decay, 1e-3)                          # damped out
-        self.assertLess(e13.max(), 2 * e10.max())             # no energy made
+        self.assertLess(decay(s12, e12), 1e-9)                # damped out to round-off
+        self.assertGreater(decay(s13, e13), 1e-9)             # above the cap: it is not
+        self.assertLess(e12.max(), 2 * e10.max())             # no energy made
         self.assertGreater(e15.max(), 1e3 * e10.max())        # the control diverges
 
     def test_above_cap_refused(self):
@@ -220,7 +226,7 @@ class MassFloor3D(ct.LammpsTestCase):
                                     "0.03", "--height", "0.03", "--b", "0.03", "--rmin", "2e-3",
                                     "--rmax", "3e-3", "--seed", "3")
 
-    def vibrate(self, name, mfloor, dtf=1.0, cap=1.3):
+    def vibrate(self, name, mfloor, dtf=1.0, cap=1.2):
         """Setup with dim 3, masses dumped, a random displacement of 1e-7 m, no damping."""
         out = os.path.join(self.work, name)
         os.makedirs(out, exist_ok=True)
