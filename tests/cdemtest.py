@@ -4,6 +4,7 @@ Environment (set by ctest, see tests/CMakeLists.txt):
   CDEM_LMP   path of the project's lmp
   CDEM_ROOT  repository root
 """
+import atexit
 import os
 import shutil
 import sys
@@ -36,6 +37,15 @@ newton on off
 atom_style bpm/sphere
 atom_modify map array
 """
+
+
+def scratch_dir(prefix):
+    """A scratch folder shared by the tests of one process (specimens made once), under
+    CDEM_TEST_TMP or the system's; removed when the process ends unless CDEM_KEEP is set."""
+    d = tempfile.mkdtemp(prefix=prefix, dir=os.environ.get("CDEM_TEST_TMP", tempfile.gettempdir()))
+    if not os.environ.get("CDEM_KEEP"):
+        atexit.register(shutil.rmtree, d, True)
+    return d
 
 
 def run(deck, workdir, np_=1, variables=None, expect_error=False, timeout=600):

@@ -99,9 +99,7 @@ class Cube3D(ct.LammpsTestCase):
 
     @classmethod
     def setUpClass(cls):
-        import tempfile
-        cls.base = tempfile.mkdtemp(prefix="cdem_3d_",
-                                    dir=os.environ.get("CDEM_TEST_TMP", tempfile.gettempdir()))
+        cls.base = ct.scratch_dir("cdem_3d_")
         cls.spec = generate(os.path.join(cls.base, "cube40_3d"), "--width", "0.04", "--height",
                             "0.04", "--b", "0.04", "--rmin", "1.5e-3", "--rmax", "2.5e-3",
                             "--seed", "1")

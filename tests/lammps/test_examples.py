@@ -11,10 +11,8 @@ Environment (tests/CMakeLists.txt): CDEM_LMP, CDEM_ROOT, PYTHONPATH=<repo>/tools
 """
 import math
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import unittest
 
 import numpy as np
@@ -73,8 +71,7 @@ class Specimens:
     @classmethod
     def make(cls):
         if cls.base is None:
-            cls.base = tempfile.mkdtemp(prefix="cdem_examples_",
-                                        dir=os.environ.get("CDEM_TEST_TMP", tempfile.gettempdir()))
+            cls.base = ct.scratch_dir("cdem_examples_")
         return cls.base
 
 
@@ -420,11 +417,6 @@ class BeamGeneratesSpecimen(ct.LammpsTestCase):
                      expect_error=True)
         self.assertIn("could not be generated", err)
         self.assertIn(prefix, err)
-
-
-def tearDownModule():
-    if Specimens.base and not os.environ.get("CDEM_KEEP"):
-        shutil.rmtree(Specimens.base, ignore_errors=True)
 
 
 if __name__ == "__main__":
