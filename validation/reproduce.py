@@ -87,6 +87,10 @@ PROCEDURES = {
                             vars=["-var", "mfloor", "{rmax}"]),
     "volume083_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                              vars=["-var", "dtf", "1.3"]),
+    # ... the floor with the largest factor the decks allow with it (dtf_floor_max 1.2)
+    "volume083_floor_dtf1.2": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
+                                   protocol="study",
+                                   vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.2"]),
     "volume083_floor_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
                                    protocol="study",
                                    vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.3",
@@ -181,7 +185,12 @@ def lmp_path():
     return lmprun.find_lmp()
 
 
-def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=None):
+def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=None, np_=1,
+            resume=False):
+    """One run of a test (generating its specimen if missing) and its rows.  np_ > 1 runs
+    it with mpirun; resume: a run folder with a checkpoint (-var restart_every K) and no
+    results continues from it (the deck's -var resume 1, log log.lammps.<n>); its rows carry
+    the command of the uninterrupted run, which gives the same result."""
     t = TESTS[name]
     p = PROCEDURES[proc]
     d = os.path.join(outroot, proc, f"{name}_s{seed}")
@@ -192,15 +201,30 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
     if not os.path.exists(spec + ".data"):
         subprocess.run(gcmd, check=True, cwd=ROOT)
     lcmd = lmprun.lmp_command(
-        os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, mpirun=None,
+        os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, np=np_,
+        mpirun="mpirun" if np_ > 1 else None,
         variables={"root": RUN_ROOT, "data": spec, "outdir": d, "material": t["params"],
                    "protocol": p["protocol"], "dumps": "0"},
         args=t["vars"] + procedure_vars(proc, t) + extra_vars
         + ["-log", os.path.join(d, "log.lammps"), "-screen", "none"])
     res_path = os.path.join(d, "results.txt")
     old = lammps_io.read_keyvalue(res_path) if reuse and os.path.exists(res_path) else {}
+    ck = os.path.join(d, "checkpoint.state")
+    resumed = False
     if old.get("stop_reason"):       # --reuse: the finished run's results, not a new run
         r = lmprun.RunResult(cmd=lcmd, returncode=0, wall_s=float(old.get("wall_s", "nan")))
+    elif resume and os.path.exists(ck) and not os.path.exists(res_path):
+        n = 1
+        while os.path.exists(os.path.join(d, f"log.lammps.{n}")):
+            n += 1
+        rcmd = lmprun.lmp_command(
+            os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, np=np_,
+            mpirun="mpirun" if np_ > 1 else None,
+            variables={"root": RUN_ROOT, "outdir": d, "resume": "1"},
+            args=["-log", os.path.join(d, f"log.lammps.{n}"), "-screen", "none"])
+        print(f"[reproduce] {proc} {name} seed {seed}: resuming {d}", flush=True)
+        r = lmprun.run(rcmd, cwd=ROOT, capture=True)
+        resumed = True
     else:
         r = lmprun.run(lcmd, cwd=ROOT, capture=True)
     wall = r.wall_s
@@ -215,6 +239,8 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
               flush=True)
         return rows
     res = lammps_io.read_keyvalue(res_path)
+    if resumed:     # the loop's wall time, with the earlier processes' (results.txt)
+        wall = float(res.get("wall_s", wall))
     meta = lammps_io.read_keyvalue(os.path.join(d, "meta.txt"))
     if "strain_at_peak" in res and float(meta.get("L_gauge", 0) or 0) > 0:
         res["gauge_elong_at_peak"] = float(res["strain_at_peak"]) * float(meta["L_gauge"])
@@ -277,7 +303,7 @@ def cmd_run(a):
         extra += ["-var", k, v]
     with ThreadPoolExecutor(max_workers=a.jobs) as ex:
         futs = [ex.submit(one_run, t, p, s, lmp, a.out, extra, a.reuse,
-                          a.quantities.split(",") if a.quantities else None)
+                          a.quantities.split(",") if a.quantities else None, a.np, a.resume)
                 for t, p, s in jobs]
         for f in futs:
             append_rows(f.result())
@@ -431,6 +457,10 @@ def main(argv=None):
     r.add_argument("--var", action="append", help="NAME=VALUE passed to every deck")
     r.add_argument("--reuse", action="store_true",
                    help="a run whose results.txt is complete is read, not run again")
+    r.add_argument("--np", type=int, default=1, help="MPI ranks per run (mpirun -np)")
+    r.add_argument("--resume", action="store_true",
+                   help="a run folder with a checkpoint and no results continues from it "
+                        "(write checkpoints with --var restart_every=K)")
     r.add_argument("--quantities", help="comma-separated: only these rows (with --reuse: "
                    "add a quantity to finished runs)")
     t = sub.add_parser("table")
