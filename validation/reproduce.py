@@ -87,10 +87,12 @@ PROCEDURES = {
                             vars=["-var", "mfloor", "{rmax}"]),
     "volume083_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                              vars=["-var", "dtf", "1.3"]),
-    # ... the floor with the largest factor the decks allow with it (dtf_floor_max 1.2)
+    # ... the floor with 1.2, the decks' cap before it was measured here (the concrete16
+    # cylinder came out 10 % stronger: the cap is now 1.0)
     "volume083_floor_dtf1.2": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
                                    protocol="study",
-                                   vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.2"]),
+                                   vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.2",
+                                         "-var", "dtf_floor_max", "1.2"]),
     "volume083_floor_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
                                    protocol="study",
                                    vars=["-var", "mfloor", "{rmax}", "-var", "dtf", "1.3",

@@ -155,13 +155,17 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
     on the three-phase concrete16 (aggregate contact modulus 2x the mortar's), radii 0.5-0.75
     mm, a 40 mm square, floor 0.75 mm (all 1104 disks raised), damping/cundall 0.7, free
     vibration from a random displacement of 1e-7 m, 3000 steps, kinetic energy every 50:
-    - f = 1.2 (the cap dtf_floor_max): the largest kinetic energy of the last 1000 steps is
-      below 1e-9 of that of the first 1000 (measured ~1e-16: it decays to round-off);
-    - f = 1.3, just above the cap: above 1e-9 (measured ~6e-7: a mode the damping does not
-      take out; at this factor a floored concrete16 cylinder came out 7 % stiffer);
+    - f = 1.2 (cap dtf_floor_max raised to it): the largest kinetic energy of the last 1000
+      steps is below 1e-9 of that of the first 1000 (measured ~1e-16: it decays to round-off);
+    - f = 1.3: above 1e-9 (measured ~6e-7: a mode the damping does not take out; at this
+      factor a floored concrete16 cylinder came out 7 % stiffer);
     - f = 1.5 with the cap raised: its largest kinetic energy is more than 1e3 x that of
       f = 1.0 (bonds break within 100 steps), and f = 1.2 stays below 2x that of f = 1.0;
-    - f = 1.5 without the cap raised: the deck stops with an error naming dtf 1.5."""
+    - above the default cap (1.0) without raising it, f = 1.2 and 1.5: the deck stops with
+      an error naming the factor.  The probe is necessary, not sufficient: at f = 1.2, where
+      it decays, the floored concrete16 cylinder (16 896 disks) came out 10 % stronger than
+      with the floor alone, with a platen force imbalance of 1-2 % instead of 0.1-0.2 %
+      (validation/reproduction.md); hence the default cap 1.0."""
 
     @classmethod
     def setUpClass(cls):
@@ -187,7 +191,7 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
         return ek[:, 0], ek[:, 1]
 
     def test_cap_stable_and_above_it_unstable(self):
-        log = self.vibrate("f1.2", 1.2)
+        log = self.vibrate("f1.2", 1.2, dtf_floor_max=1.2)
         m = re.search(r"mass floor \S+ m: (\d+) of (\d+) particles raised", log)
         self.assertIsNotNone(m)
         self.assertEqual(m.group(1), m.group(2))              # every mass equal
@@ -213,6 +217,12 @@ class FloorTimeStepLimit(ct.LammpsTestCase):
                      variables={"root": ct.ROOT, "data": self.spec, "material": "concrete16",
                                 "mfloor": 0.75e-3, "dtf": 1.5})
         self.assertIn("dtf 1.5 with mfloor 0.00075", txt)
+        txt = ct.run("include %s/setup.lmp\n" % COMMON, os.path.join(self.work, "refused12"),
+                     expect_error=True,
+                     variables={"root": ct.ROOT, "data": self.spec, "material": "concrete16",
+                                "mfloor": 0.75e-3, "dtf": 1.2})
+        self.assertIn("dtf 1.2 with mfloor 0.00075", txt)
+        self.assertIn("dtf_floor_max 1.0", txt)
         txt = ct.run("include %s/setup.lmp\n" % COMMON, os.path.join(self.work, "dtf0"),
                      expect_error=True, variables={"root": ct.ROOT, "data": self.spec,
                                                    "material": "concrete16", "dtf": 0})
