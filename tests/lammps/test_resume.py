@@ -44,6 +44,23 @@ def snapshots(out):
     return sorted(f for f in os.listdir(out) if f.startswith(("atoms.", "bonds.")))
 
 
+def assert_same_outputs(tc, ref, out):
+    """Same outputs, bit for bit (curve rows, events, dumps, snapshots, results but the wall
+    time); returns the results of ref."""
+    a, b = rows(ref), rows(out)
+    tc.assertEqual(len(a), len(b))
+    tc.assertEqual(a, b)
+    for name in ("events.txt", "dumps.txt"):
+        tc.assertTrue(read(ref, name) == read(out, name), name)
+    tc.assertEqual(snapshots(ref), snapshots(out))
+    for f in snapshots(ref):
+        tc.assertTrue(read(ref, f) == read(out, f), f)
+    ra, rb = results(ref), results(out)
+    ra.pop("wall_s"), rb.pop("wall_s")
+    tc.assertEqual(ra, rb)
+    return ra
+
+
 def ck_step(out):
     path = os.path.join(out, "checkpoint.state")
     if not os.path.exists(path):
@@ -61,18 +78,7 @@ class Resume(ct.LammpsTestCase):
                         vplaten=0.05, **v)
 
     def assertSameRun(self, ref, out, resumed_at):
-        """Same outputs, bit for bit (curve rows, events, dumps, snapshots, results)."""
-        a, b = rows(ref), rows(out)
-        self.assertEqual(len(a), len(b))
-        self.assertEqual(a, b)
-        for name in ("events.txt", "dumps.txt"):
-            self.assertTrue(read(ref, name) == read(out, name), name)
-        self.assertEqual(snapshots(ref), snapshots(out))
-        for f in snapshots(ref):
-            self.assertTrue(read(ref, f) == read(out, f), f)
-        ra, rb = results(ref), results(out)
-        ra.pop("wall_s"), rb.pop("wall_s")
-        self.assertEqual(ra, rb)
+        ra = assert_same_outputs(self, ref, out)
         # the resumed part holds the peak and the failures
         self.assertGreater(ra["n_tension"], 0)
         self.assertGreater(ra["step_peak"], resumed_at)

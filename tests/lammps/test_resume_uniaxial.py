@@ -19,7 +19,7 @@ import os
 
 import cdemtest as ct
 from test_examples import Specimens, generate, results, run_deck
-from test_resume import ck_step, read, rows, snapshots
+from test_resume import assert_same_outputs, ck_step, rows
 
 ROOT = ct.ROOT
 
@@ -38,19 +38,9 @@ class ResumeUniaxial(ct.LammpsTestCase):
                             "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3")
 
     def assertSameRun(self, ref, out):
-        a, b = rows(ref), rows(out)
-        self.assertEqual(len(a), len(b))
-        self.assertEqual(a, b)
         with open(os.path.join(out, "curve.txt")) as fh:
             self.assertEqual(fh.read().count("# resumed"), 1)
-        for name in ("events.txt", "dumps.txt"):
-            self.assertTrue(read(ref, name) == read(out, name), name)
-        self.assertEqual(snapshots(ref), snapshots(out))
-        for f in snapshots(ref):
-            self.assertTrue(read(ref, f) == read(out, f), f)
-        ra, rb = results(ref), results(out)
-        ra.pop("wall_s"), rb.pop("wall_s")
-        self.assertEqual(ra, rb)
+        ra = assert_same_outputs(self, ref, out)
         self.assertGreater(ra["n_tension"] + ra["n_shear"], 0)
         return ra
 
