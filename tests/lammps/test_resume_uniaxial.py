@@ -6,7 +6,7 @@ Stated behaviour (as for the beam, test_resume): a run stopped after a checkpoin
 resumed ends with the same outputs as the uninterrupted run with the same restart_every,
 bit for bit: every curve.txt row, events.txt, dumps.txt, the snapshots and results.txt
 (all but the wall time), here on 1 rank (compression, before and after the peak;
-Brazilian between curved jaws) and on 2 ranks (direct tension, whose plates are moved by
+Brazilian between curved jaws; the 3D cube) and on 2 ranks (direct tension, whose plates are moved by
 fix move).  What the resumed run must not redo: the platen placement (it would put the
 platens on the deformed specimen), the gauges' groups and initial lengths, the load
 clock's origin.  A fresh run without restart_every is not changed by any of this.
@@ -85,6 +85,22 @@ class ResumeUniaxial(ct.LammpsTestCase):
                                            data=self.disc, vplaten=0.1, platen="jaw",
                                            restart_every=2000)
         self.assertGreater(r["step_peak"], 8000)
+
+    def test_compression_3d(self):
+        # the 3D deck: the lateral gauges of both directions (groups gft, gbk; D0) too
+        import test_3d
+        data = test_3d.generate(os.path.join(Specimens.make(), "cube3d_resume"), "--phi", "0.55",
+                                "--width", "0.02", "--height", "0.02", "--b", "0.02",
+                                "--rmin", "1.5e-3", "--rmax", "2.25e-3", "--seed", "3")
+        ref, out = os.path.join(self.work, "ref3"), os.path.join(self.work, "run3")
+        v = dict(data=data, vplaten=0.1, restart_every=1000)
+        run_deck("calibration/in.compression3d", self.work, outdir=ref, **v)
+        run_deck("calibration/in.compression3d", self.work, outdir=out, maxsteps=3500, **v)
+        self.assertEqual(ck_step(out), 3000)
+        run_deck("calibration/in.compression3d", self.work, outdir=out, resume=1,
+                 maxsteps=1000000000)
+        self.assertSameRun(ref, out)
+        self.assertEqual(len(rows(ref)[-1].split()), 11)      # ... lat_x lat_z
 
     def test_a_fresh_run_is_not_changed(self):
         # without restart_every the run has no extra set-up: the same rows as a run whose
