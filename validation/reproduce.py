@@ -85,6 +85,10 @@ PROCEDURES = {
     # stiffer (doc/theory/motion_damping.md, "Stable time step"); measured, not for use
     "volume083_floor": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                             vars=["-var", "mfloor", "{rmax}"]),
+    # ... the floor at twice the smallest radius (dt x 2, as the floor at rmax gives at
+    # radii 0.25-0.5 mm), to measure that step on the 0.5-0.75 mm cylinder
+    "volume083_floor2x": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                              vars=["-var", "mfloor", "{2rmin}"]),
     "volume083_dtf1.3": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                              vars=["-var", "dtf", "1.3"]),
     # ... the floor with 1.2, the decks' cap before it was measured here (the concrete16
@@ -171,14 +175,17 @@ TESTS = {
 
 
 def procedure_vars(proc, t):
-    """Deck variables of a procedure; '{rmax}' becomes the test's largest radius."""
-    rmax = t["gen"][t["gen"].index("--rmax") + 1] if "--rmax" in t["gen"] else None
+    """Deck variables of a procedure; '{rmax}' becomes the test's largest radius, '{2rmin}'
+    twice its smallest."""
+    g = t["gen"]
+    radius = {"{rmax}": g[g.index("--rmax") + 1] if "--rmax" in g else None,
+              "{2rmin}": "%g" % (2 * float(g[g.index("--rmin") + 1])) if "--rmin" in g else None}
     out = []
     for x in PROCEDURES[proc].get("vars", []):
-        if x == "{rmax}":
-            if rmax is None:
-                raise SystemExit(f"procedure {proc} needs --rmax in the generator options of the test")
-            x = rmax
+        if x in radius:
+            if radius[x] is None:
+                raise SystemExit(f"procedure {proc} needs {x[1:-1].lstrip('2')} in the generator options of the test")
+            x = radius[x]
         out.append(x)
     return out
 
