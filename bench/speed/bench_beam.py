@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Cost of one step of the notched beam (examples/beam/in.beam), A/B between builds.
+"""Cost of one step of a deck (default the notched beam, examples/beam/in.beam), A/B between builds or options.
 
 Runs the beam deck for a fixed number of steps (-var maxsteps) with each CASE in turn
 (round robin over --repeat rounds, so a burst of load hits every case), on each rank
@@ -11,6 +11,8 @@ a second colon: NAME=LMP:ROOT:var=value,var=value.
   /usr/bin/python3 bench/speed/bench_beam.py --data out/speed/D1_fine \\
       --case before=OLD_BUILD/lmp:OLD_CHECKOUT --case after=build:. --np 1 2
 
+--deck runs another deck the same way (default beam/in.beam; e.g. calibration/in.compression
+with --var material=M02 --var specimen=cylinder110x220: variables for every case).
 "build" as LMP means the project's lmp (cdem.run.find_lmp).  Writes --csv (one row per
 run) and prints a table of the minimum over the rounds.  A benchmark, not a test.
 """
@@ -44,12 +46,12 @@ def parse_case(text):
     return name, lmp, root, extra
 
 
-def one_run(lmp, root, data, np_, steps, ncheck, workdir, extra):
+def one_run(lmp, root, data, np_, steps, ncheck, workdir, extra, deck="beam/in.beam"):
     v = {"root": root, "data": data, "outdir": workdir, "maxsteps": steps, "ncheck": ncheck,
          "dumps": 0, "vplaten": 0.01}
     v.update(extra)
     log = os.path.join(workdir, "log.lammps")
-    cmd = cdrun.lmp_command(os.path.join(root, "examples", "beam", "in.beam"), lmp=lmp, np=np_,
+    cmd = cdrun.lmp_command(os.path.join(root, "examples", deck), lmp=lmp, np=np_,
                             variables=v, log=log, screen="none", pre=["-nocite"],
                             mpirun_args=["--oversubscribe", "--bind-to", "none"])
     os.makedirs(workdir, exist_ok=True)
@@ -72,7 +74,9 @@ def one_run(lmp, root, data, np_, steps, ncheck, workdir, extra):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", action="append", required=True, help="NAME=LMP:ROOT[:var=v,...]")
-    ap.add_argument("--data", required=True, help="beam specimen prefix (tools/generate beam)")
+    ap.add_argument("--data", required=True, help="specimen prefix (tools/generate)")
+    ap.add_argument("--deck", default="beam/in.beam", help="deck under examples/")
+    ap.add_argument("--var", action="append", default=[], help="var=value for every case")
     ap.add_argument("--np", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--ncheck", type=int, default=500)
@@ -81,12 +85,14 @@ def main(argv=None):
     ap.add_argument("--csv", default=os.path.join(HERE, "beam_step.csv"))
     a = ap.parse_args(argv)
     cases = [parse_case(c) for c in a.case]
+    common = dict(kv.split("=", 1) for kv in a.var)
     rows = []
     for rnd in range(a.repeat):
         for np_ in a.np:
             for name, lmp, root, extra in cases:
                 wd = os.path.join(a.out, "%s_np%d_r%d" % (name, np_, rnd))
-                r = one_run(lmp, root, os.path.abspath(a.data), np_, a.steps, a.ncheck, wd, extra)
+                r = one_run(lmp, root, os.path.abspath(a.data), np_, a.steps, a.ncheck, wd,
+                            dict(common, **extra), a.deck)
                 r.update(case=name, np=np_, round=rnd, lmp=lmp, root=root,
                          extra=" ".join("%s=%s" % kv for kv in extra.items()))
                 rows.append(r)

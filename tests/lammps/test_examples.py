@@ -376,7 +376,7 @@ class NotchedBeam(ct.LammpsTestCase):
             reasons = fh.read()
         self.assertIn(" peak", reasons)
         self.assertIn("post80", reasons)
-        txt = postprocess("all", self.out)
+        postprocess("all", self.out)
         for f in ("force_cmod.csv", "force_cmod.png", "summary.txt", "events_map_mode.png",
                   "fpz.csv", "crack_path.csv", "stress_profile.csv"):
             self.assertTrue(os.path.exists(os.path.join(self.out, f)), f)
