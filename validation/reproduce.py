@@ -195,11 +195,14 @@ def lmp_path():
 
 
 def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=None, np_=1,
-            resume=False):
+            resume=False, wall_limit=None):
     """One run of a test (generating its specimen if missing) and its rows.  np_ > 1 runs
     it with mpirun; resume: a run folder with a checkpoint (-var restart_every K) and no
     results continues from it (the deck's -var resume 1, log log.lammps.<n>); its rows carry
-    the command of the uninterrupted run, which gives the same result."""
+    the command of the uninterrupted run, which gives the same result.  wall_limit (s): the
+    run pauses at its first checkpoint after it (-var wall_limit), without rows; --resume
+    continues it."""
+    wl = ["-var", "wall_limit", str(wall_limit)] if wall_limit else []
     t = TESTS[name]
     p = PROCEDURES[proc]
     d = os.path.join(outroot, proc, f"{name}_s{seed}")
@@ -230,12 +233,12 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
             os.path.join(RUN_ROOT, "examples", t["deck"]), lmp=lmp, np=np_,
             mpirun="mpirun" if np_ > 1 else None,
             variables={"root": RUN_ROOT, "outdir": d, "resume": "1"},
-            args=["-log", os.path.join(d, f"log.lammps.{n}"), "-screen", "none"])
+            args=wl + ["-log", os.path.join(d, f"log.lammps.{n}"), "-screen", "none"])
         print(f"[reproduce] {proc} {name} seed {seed}: resuming {d}", flush=True)
         r = lmprun.run(rcmd, cwd=ROOT, capture=True)
         resumed = True
     else:
-        r = lmprun.run(lcmd, cwd=ROOT, capture=True)
+        r = lmprun.run(lcmd[:-4] + wl + lcmd[-4:], cwd=ROOT, capture=True)
     wall = r.wall_s
     rows = []
     if r.returncode == 0 and os.path.exists(res_path):
@@ -243,6 +246,10 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
             derive.derive_deck(os.path.join(ROOT, "examples", t["deck"]), d)
         except InputError as e:
             print(f"[reproduce] {proc} {name} seed {seed}: no derived quantities ({e})", flush=True)
+    if r.returncode == 0 and not os.path.exists(res_path) and os.path.exists(ck) and wl:
+        print(f"[reproduce] {proc} {name} seed {seed}: paused at its checkpoint (wall limit "
+              f"{wall_limit} s), no rows yet: --resume continues {d}", flush=True)
+        return rows
     if r.returncode != 0 or not os.path.exists(res_path):
         print(f"[reproduce] {proc} {name} seed {seed}: FAILED (exit {r.returncode}), see {d}",
               flush=True)
@@ -312,7 +319,8 @@ def cmd_run(a):
         extra += ["-var", k, v]
     with ThreadPoolExecutor(max_workers=a.jobs) as ex:
         futs = [ex.submit(one_run, t, p, s, lmp, a.out, extra, a.reuse,
-                          a.quantities.split(",") if a.quantities else None, a.np, a.resume)
+                          a.quantities.split(",") if a.quantities else None, a.np, a.resume,
+                          a.wall_limit)
                 for t, p, s in jobs]
         for f in futs:
             append_rows(f.result())
@@ -470,6 +478,9 @@ def main(argv=None):
     r.add_argument("--resume", action="store_true",
                    help="a run folder with a checkpoint and no results continues from it "
                         "(write checkpoints with --var restart_every=K)")
+    r.add_argument("--wall-limit", type=float, default=None,
+                   help="s of wall time per run: it pauses at its first checkpoint after it "
+                        "(with --var restart_every=K); --resume continues it")
     r.add_argument("--quantities", help="comma-separated: only these rows (with --reuse: "
                    "add a quantity to finished runs)")
     t = sub.add_parser("table")

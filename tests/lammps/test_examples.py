@@ -46,7 +46,7 @@ def run_deck(deck, workdir, np_=1, **variables):
     v.update(variables)
     log = ct.run("include %s\n" % os.path.join(ROOT, "examples", deck), workdir, np_=np_,
                  variables=v, timeout=600)
-    if "outdir" in variables:
+    if "outdir" in variables and os.path.exists(os.path.join(variables["outdir"], "results.txt")):
         derive.derive_deck(os.path.join(ROOT, "examples", deck), variables["outdir"])
     return log
 

@@ -103,6 +103,24 @@ class Resume(ct.LammpsTestCase):
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.1.restart")))
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.2.restart")))
 
+    def test_paused_by_wall_limit(self):
+        # -var wall_limit S: the run pauses at its first checkpoint after S s (here the
+        # first one), exits normally without results.txt, and resumes as uninterrupted
+        ref, out = os.path.join(self.work, "ref_wl"), os.path.join(self.work, "run_wl")
+        self.beam(ref, restart_every=K)
+        log = self.beam(out, restart_every=K, wall_limit=1e-6)
+        self.assertIn("concrete-dem tpb: paused at step %d (its checkpoint)" % K, log)
+        self.assertEqual(ck_step(out), K)
+        self.assertFalse(os.path.exists(os.path.join(out, "results.txt")))
+        self.beam(out, resume=1)
+        self.assertSameRun(ref, out, K)
+        # refused without checkpoints
+        deck = "include %s\n" % os.path.join(ct.ROOT, "examples", "beam", "in.beam")
+        err = ct.run(deck, self.work, expect_error=True,
+                     variables={"root": ct.ROOT, "data": self.data, "wall_limit": 3600,
+                                "outdir": os.path.join(self.work, "none")})
+        self.assertIn("wall_limit 3600", err)
+
     def assertResumesAsUninterrupted(self, v, caps, in_log):
         """A run of the beam at vplaten 0.01 with the variables v, stopped at each step cap
         of caps (cap, checkpoint step) and resumed, gives the uninterrupted run's curve rows

@@ -102,6 +102,25 @@ class ResumeUniaxial(ct.LammpsTestCase):
         self.assertSameRun(ref, out)
         self.assertEqual(len(rows(ref)[-1].split()), 11)      # ... lat_x lat_z
 
+    def test_paused_by_wall_limit(self):
+        # -var wall_limit S pauses at the first checkpoint after S s of this process (here
+        # the first, step 2000) without results.txt; resumed, the run is the uninterrupted one
+        v = dict(data=self.cube, specimen="cube20", vplaten=0.1, restart_every=2000)
+        ref, out = os.path.join(self.work, "ref_wl"), os.path.join(self.work, "run_wl")
+        run_deck("calibration/in.compression", self.work, outdir=ref, **v)
+        log = run_deck("calibration/in.compression", self.work, outdir=out, wall_limit=1e-6,
+                       **v)
+        self.assertIn("paused at step 2000 (its checkpoint)", log)
+        self.assertEqual(ck_step(out), 2000)
+        self.assertFalse(os.path.exists(os.path.join(out, "results.txt")))
+        run_deck("calibration/in.compression", self.work, outdir=out, resume=1)
+        self.assertSameRun(ref, out)
+        deck = "include %s\n" % os.path.join(ROOT, "examples", "calibration", "in.compression")
+        err = ct.run(deck, self.work, expect_error=True,
+                     variables={"root": ROOT, "data": self.cube, "wall_limit": 3600,
+                                "outdir": os.path.join(self.work, "none")})
+        self.assertIn("wall_limit 3600", err)
+
     def test_a_fresh_run_is_not_changed(self):
         # without restart_every the run has no extra set-up: the same rows as a run whose
         # checkpoints are never reached (restart_every beyond the end)

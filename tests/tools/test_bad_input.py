@@ -306,6 +306,14 @@ class TestDerive(Refusal):
         self.assertEqual(lio.read_keyvalue(os.path.join(o, "results.txt")), {"steps": 100})
         self.assertRefused(run(DERIVE, "bendin", o), "unknown kind 'bendin'")
 
+    def test_unfinished_run_writes_nothing(self):
+        # a run paused at its checkpoint (-var wall_limit) has no results.txt yet
+        o = os.path.join(self.d, "paused")
+        write(os.path.join(o, "meta.txt"), META)
+        write(os.path.join(o, "curve.txt"), curve_text("ok"))
+        self.assertRefused(run(DERIVE, "bending", o, sub=True), "the run has not finished")
+        self.assertFalse(os.path.exists(os.path.join(o, "results.txt")))
+
     def test_declared_keys_match_what_is_written(self):
         """derive.py's DECK_RESULTS (used by calibrate's config check) lists what the
         prints of uniaxial.lmp / tpb_results.lmp and derive.py itself write."""

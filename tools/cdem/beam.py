@@ -54,6 +54,11 @@ def run(data, out, material="C10", bond="parallel", vplaten=0.005, np_=2, variab
                           progress=(lambda line: print("[run_beam] " + line, flush=True))
                           if echo else None)
     res.check("LAMMPS")
+    if not os.path.exists(os.path.join(out, "results.txt")) and \
+            os.path.exists(os.path.join(out, "checkpoint.state")):
+        print("[run_beam] paused at a checkpoint (-var wall_limit): the same command with "
+              "--resume continues", flush=True)
+        return res
     try:
         derive.derive("bending", out)
     except InputError as e:       # results.txt stays without peak_force

@@ -87,9 +87,13 @@ def _log(log, msg):
 def derive(kind, outdir, log=None):
     """The derived quantities of ``kind`` (DERIVED_KEYS) from OUTDIR/curve.txt and meta.txt,
     written into OUTDIR/results.txt (replacing earlier derived lines, so a second call
-    changes nothing); returns them.  InputError (nothing written) on a bad curve."""
+    changes nothing); returns them.  InputError (nothing written) on a bad curve or
+    without results.txt (the run has not finished)."""
     if kind not in DERIVED_KEYS:
         raise InputError("unknown kind %r: use %s" % (kind, ", ".join(DERIVED_KEYS)))
+    if not os.path.exists(os.path.join(outdir, "results.txt")):
+        # a run paused at a checkpoint (-var wall_limit) or stopped: nothing to add to
+        raise InputError("%s: no results.txt: the run has not finished" % outdir)
     meta = lammps_io.read_keyvalue(os.path.join(outdir, "meta.txt"))
     curve_path = os.path.join(outdir, "curve.txt")
     c = lammps_io.read_columns(curve_path)
