@@ -14,7 +14,10 @@ touched a wall fix carries no contact history).  Checked on a 20 mm M02 cube (ra
 - the Brazilian disc between flat platens (40 mm, C10, radii 1-2 mm), 20 000 steps, at
   the default against -1;
 - refused with an ERROR naming the value and the minimum: a band below 2 rmax + rmin.
-About 30 s on one core.
+The beam deck's support and platen groups (wmargin of tpb.lmp) grow the same way: the
+50 mm test beam at 1 m/s to 2.5 mm of platen travel at the smallest margin (2 rmax)
+against -1, and a margin below 2 rmax refused.
+About 70 s on one core.
 """
 import os
 
@@ -83,6 +86,29 @@ class PlatenBand(ct.LammpsTestCase):
         self.assertIn("concrete-dem: the platens act on the", outs[0][1])
         self.assertNotIn("concrete-dem: the platens act on the", outs[1][1])
         self.assertSameOutputs(outs[0][0], outs[1][0])
+
+    def test_beam_groups_grow_exactly(self):
+        # the beam deck's support and platen groups (tpb.lmp, tpb_wall_near.lmp): the 50 mm
+        # test beam (radii 1-2 mm) driven at 1 m/s to 2.5 mm of platen travel, far past its
+        # peak, at the smallest margin (2 rmax): atoms come near a support and join; the
+        # outputs are those of -var wmargin -1
+        from test_examples import small_notched_beam
+        data = small_notched_beam("beam_near")
+        outs = []
+        for w in (4e-3, -1):
+            out = os.path.join(self.work, "beam_wmargin%s" % w)
+            log = run_deck("beam/in.beam", self.work, data=data, outdir=out, vplaten=1,
+                           stop_frac=0, dmax=0.0025, dumps=0, wmargin=w)
+            outs.append((out, log))
+        grown = [l for l in outs[0][1].splitlines()
+                 if l.startswith("concrete-dem tpb: step") and "came within wmargin" in l]
+        self.assertGreater(len(grown), 0, outs[0][1][-3000:])
+        self.assertSameOutputs(outs[0][0], outs[1][0])
+        # refused: a margin that would leave out atoms touching a support
+        code, out = run_checked("beam/in.beam", self.work, data=data, wmargin="1e-3",
+                                outdir=os.path.join(self.work, "beam_narrow"))
+        self.assertNotEqual(code, 0)
+        self.assertIn("ERROR: wmargin 1e-3: use at least 2 rmax = 0.004 m", out)
 
     def test_narrow_band_refused(self):
         code, out = run_checked("calibration/in.compression", self.work, data=self.cube,
