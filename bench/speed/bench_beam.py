@@ -85,6 +85,7 @@ def main(argv=None):
     ap.add_argument("--csv", default=os.path.join(HERE, "beam_step.csv"))
     a = ap.parse_args(argv)
     cases = [parse_case(c) for c in a.case]
+    lmp_label = {c.split("=", 1)[0]: c.split("=", 1)[1].split(":")[0] for c in a.case}
     common = dict(kv.split("=", 1) for kv in a.var)
     rows = []
     for rnd in range(a.repeat):
@@ -93,7 +94,10 @@ def main(argv=None):
                 wd = os.path.join(a.out, "%s_np%d_r%d" % (name, np_, rnd))
                 r = one_run(lmp, root, os.path.abspath(a.data), np_, a.steps, a.ncheck, wd,
                             dict(common, **extra), a.deck)
-                r.update(case=name, np=np_, round=rnd, lmp=lmp, root=root,
+                # as written in the CSV: no machine paths (the case's LMP as given, the
+                # checkout relative to this one)
+                r.update(case=name, np=np_, round=rnd, lmp=lmp_label[name],
+                         root=os.path.relpath(root, ROOT),
                          extra=" ".join("%s=%s" % kv for kv in extra.items()))
                 rows.append(r)
                 print("round %d np %d %-12s %.4f us/particle-step (loop %.1f s, %d steps, %d atoms, load %.2f)"
