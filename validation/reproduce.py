@@ -238,7 +238,8 @@ def one_run(name, proc, seed, lmp, outroot, extra_vars, reuse=False, quantities=
         r = lmprun.run(rcmd, cwd=ROOT, capture=True)
         resumed = True
     else:
-        r = lmprun.run(lcmd[:-4] + wl + lcmd[-4:], cwd=ROOT, capture=True)
+        at = lcmd.index("-log")       # the limit is run-time only: not in the rows' command
+        r = lmprun.run(lcmd[:at] + wl + lcmd[at:], cwd=ROOT, capture=True)
     wall = r.wall_s
     rows = []
     if r.returncode == 0 and os.path.exists(res_path):
