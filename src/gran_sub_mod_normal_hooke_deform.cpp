@@ -17,7 +17,7 @@ using namespace LAMMPS_NS;
 using namespace Granular_NS;
 
 GranSubModNormalHookeDeform::GranSubModNormalHookeDeform(GranularModel *gm, LAMMPS *lmp) :
-    GranSubModNormal(gm, lmp), emod(0.0), thickness(0.0), knfac(0.0), dim(3)
+    GranSubModNormal(gm, lmp), emod(0.0), thickness(0.0), knfac(0.0), dim(3), series(false)
 {
   num_coeffs = 3;    // E*, thickness (used in 2D only), viscous damping coefficient
 }
@@ -53,8 +53,9 @@ void GranSubModNormalHookeDeform::mix_coeffs(double *icoeffs, double *jcoeffs)
 double GranSubModNormalHookeDeform::calculate_forces()
 {
   if (gm->contact_type == PAIR)
-    knfac = cdem::contact_kn(emod, gm->radi, gm->radj, thickness, dim);
-  else
+    knfac = series ? cdem::contact_kn_series(emod, gm->radi, gm->radj, thickness, dim)
+                   : cdem::contact_kn(emod, gm->radi, gm->radj, thickness, dim);
+  else    // a rigid wall has no deformable half (the same in hooke/series)
     knfac = cdem::contact_kn_wall(emod, gm->radi, thickness, dim);
   return knfac * gm->delta;
 }

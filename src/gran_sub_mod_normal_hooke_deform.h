@@ -33,6 +33,7 @@ namespace Granular_NS {
    protected:
     double emod, thickness, knfac;
     int dim;
+    bool series;    // hooke/series: the particles' springs in series (set by that sub-model)
   };
 
 }    // namespace Granular_NS

@@ -41,7 +41,7 @@ void GranSubModTangentialLinearHistoryRatio::init()
   normal = dynamic_cast<GranSubModNormalHookeDeform *>(gm->normal_model);
   if (!normal)
     error->all(FLERR, "Granular tangential model linear_history/ratio requires normal model "
-                      "hooke/deform");
+                      "hooke/deform or hooke/series");
 }
 
 void GranSubModTangentialLinearHistoryRatio::calculate_forces()

@@ -85,6 +85,16 @@ PROCEDURES = {
     # stiffer (doc/theory/motion_damping.md, "Stable time step"); measured, not for use
     "volume083_floor": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                             vars=["-var", "mfloor", "{rmax}"]),
+    # ... denser: phi 0.85 (above the jamming of a stress-free packing, the generator
+    # shrinks the overlapped particles), with the floor: does the coordination close the
+    # modulus gap of the 0.25-0.5 mm specimens?
+    "volume085_floor": dict(gen=["--radius-dist", "volume", "--phi", "0.85"], protocol="study",
+                            vars=["-var", "mfloor", "{rmax}"]),
+    # ... with the contact as the two particles' springs in series (k_n = E* t in 2D for
+    # any radii; the study writes its contact so) instead of the min-radius form
+    "volume083_floor_series": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
+                                   protocol="study",
+                                   vars=["-var", "mfloor", "{rmax}", "-var", "contact", "series"]),
     # ... the floor at twice the smallest radius (dt x 2, as the floor at rmax gives at
     # radii 0.25-0.5 mm), to measure that step on the 0.5-0.75 mm cylinder
     "volume083_floor2x": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",

@@ -5,8 +5,8 @@ LAMMPS level on a few particles, with its reference and tolerance stated:
   (doc/bond_bpm_softening.md);
 - bond_style hybrid bpm/parallel + bpm/softening: compute bpm/failures counts each
   style's failures (doc/compute_bpm_failures.md);
-- hooke/deform against a wall: r = L = R, k_n = 2 E* t in 2D
-  (doc/gran_sub_mod_normal_hooke_deform.md);
+- hooke/deform and hooke/series against a wall: r = L = R, k_n = 2 E* t in 2D
+  (doc/gran_sub_mod_normal_hooke_deform.md, doc/gran_sub_mod_normal_hooke_series.md);
 - hooke/deform mixing: harmonic mean of E*, mean t, geometric mean of gamma (same page);
 - bpm/parallel damage/atom: d_NAME = 1 once a bond of the atom failed, else 0
   (doc/bond_bpm_parallel.md);
@@ -156,6 +156,11 @@ class WallContact(ct.LammpsTestCase):
     (tolerance 1e-6 relative: the damping leaves e^-80 of the initial transient)."""
 
     def test_pressed_disk_overlap(self):
+        for form in ("deform", "series"):     # hooke/series: the same wall (no wall spring)
+            with self.subTest(form=form):
+                self.pressed_disk_overlap(form)
+
+    def pressed_disk_overlap(self, form):
         E, t, Rw, F = 1e6, 0.5, 0.01, 10.0
         k = 2 * E * t
         m = math.pi * Rw**2 * 1000.0
@@ -174,8 +179,8 @@ create_atoms 1 single 0 {Rw} 0 units box
 set atom 1 diameter {2 * Rw}
 set atom 1 density/disc 1000
 pair_style granular
-pair_coeff * * hooke/deform {E} {t} 0 tangential linear_history/ratio 1.5 0.5 damping velocity
-fix w all wall/gran granular hooke/deform {E} {t} 0 tangential linear_history/ratio 1.5 0.5 damping velocity yplane 0 NULL
+pair_coeff * * hooke/{form} {E} {t} 0 tangential linear_history/ratio 1.5 0.5 damping velocity
+fix w all wall/gran granular hooke/{form} {E} {t} 0 tangential linear_history/ratio 1.5 0.5 damping velocity yplane 0 NULL
 fix 1 all nve/sphere disc
 fix 2 all enforce2d
 fix v all viscous {0.9 * 2 * math.sqrt(k * m)}

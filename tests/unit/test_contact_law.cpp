@@ -29,6 +29,30 @@ TEST(ContactLaw, RigidWallHasNoDeformableHalf)
               1e-12);
 }
 
+TEST(ContactLaw, SeriesStiffness)
+{
+  // two springs k_i = E* A_c(R_i) / R_i in series.  2D: k_i = 2 E* t, k_n = E* t for any
+  // radii (R 0.5 and 1: 1000 N/m, against 666.67 of the min-radius form)
+  EXPECT_NEAR(cdem::contact_kn_series(1000.0, 0.5, 1.0, 1.0, 2), 1000.0, 1e-9);
+  EXPECT_NEAR(cdem::contact_kn_series(1000.0, 1.0, 0.25, 0.1, 2), 100.0, 1e-9);
+  // 3D: pi E* Ri Rj / (Ri + Rj)
+  EXPECT_NEAR(cdem::contact_kn_series(1000.0, 0.5, 1.0, 0.0, 3), 1000.0 * M_PI * 0.5 / 1.5, 1e-9);
+  // equal radii: the same as the deformability form, in 2D and 3D; never below it
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> r(0.2, 1.0);
+  for (int k = 0; k < 200; k++) {
+    const double a = r(gen), b = r(gen);
+    for (int dim = 2; dim <= 3; dim++) {
+      EXPECT_NEAR(cdem::contact_kn_series(1000.0, a, a, 0.7, dim), cdem::contact_kn(1000.0, a, a, 0.7, dim),
+                  1e-9 * cdem::contact_kn(1000.0, a, a, 0.7, dim));
+      EXPECT_GE(cdem::contact_kn_series(1000.0, a, b, 0.7, dim),
+                cdem::contact_kn(1000.0, a, b, 0.7, dim) * (1.0 - 1e-12));
+      EXPECT_DOUBLE_EQ(cdem::contact_kn_series(1000.0, a, b, 0.7, dim),
+                       cdem::contact_kn_series(1000.0, b, a, 0.7, dim));
+    }
+  }
+}
+
 TEST(FrameUpdate, CarriesVectorWithTheNormal)
 {
   const double a = 1.234;    // large rotation, about z
