@@ -404,6 +404,26 @@ class TestPacking(unittest.TestCase):
         ev = np.linalg.eigvalsh(n.T @ n / len(n))
         self.assertGreater(ev[0] / ev[1], 0.9)
 
+    def test_equal_radii(self):
+        """rmin = rmax: every disk has that radius (to 1e-8), none overlaps another or the
+        outline, and the touching pairs are bonded (an equal-disk square below jamming)."""
+        prefix = os.path.join(TMP, "equal")
+        gen.run(["rect", "--width", "0.02", "--height", "0.02", "--rmin", "0.5e-3",
+                 "--rmax", "0.5e-3", "--phi", "0.8", "--seed", "2", "-q", "-o", prefix])
+        d = read_data(prefix + ".data")
+        a = dict(r=0.5 * d["atoms"][:, 3], x=d["atoms"][:, 5:7])
+        r, x = a["r"], a["x"]
+        self.assertGreaterEqual(r.min(), 0.5e-3 * (1 - 1e-8))
+        self.assertLessEqual(r.max(), 0.5e-3)
+        phi = np.pi * (r ** 2).sum() / 0.02 ** 2
+        self.assertGreater(phi, 0.79)
+        p = cKDTree(x).query_pairs(2.2 * 0.5e-3, output_type="ndarray")
+        ov = r[p[:, 0]] + r[p[:, 1]] - np.linalg.norm(x[p[:, 0]] - x[p[:, 1]], axis=1)
+        self.assertLessEqual(ov.max(), 1e-6 * 0.5e-3)
+        self.assertGreaterEqual((x - r[:, None]).min(), -1e-9)
+        self.assertLessEqual((x + r[:, None]).max(), 0.02 + 1e-9)
+        self.assertGreater(len(d["bonds"]), 1.5 * len(r))
+
     def test_disc_packed_in_circle(self):
         c = CASES["disc"]
         a = atoms(c)

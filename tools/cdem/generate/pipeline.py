@@ -53,11 +53,18 @@ def generate(cfg, log=None):
     band = gm.make_band(cfg, spec, grading) if cfg.band is not None else None
     rmax_all = band.rmax_c if band is not None else rmax     # largest radius of the specimen
     split = rmax * (1.0 + 1e-9) if band is not None else None  # radius-grouped pair searches
+    # the packing's final shrink (at most ovl_tol rmin + 1e-9 rmax) must keep every radius
+    # >= rmin, so radii are drawn from rmin (1 + ovl_tol); where [rmin, rmax] has less room
+    # than that (equal or nearly equal radii) the relaxation goes on to overlaps below the
+    # room there is, at least 1e-9 rmin, and rmin holds to 1e-8 (an equal-disk packing below
+    # jamming relaxes to no overlap at all)
+    ovl_tol = min(cfg.ovl_tol, max(rmax / rmin - 1.0, 1e-9))
+    r_floor = rmin * (1.0 - (1e-8 if ovl_tol < cfg.ovl_tol else 1e-9))
 
     # ---- packing in the outline itself
     t = time.time()
     if band is None:
-        r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)   # the final shrink stays above rmin
+        r_lo = min(rmin * (1.0 + ovl_tol), rmax)   # the final shrink stays above rmin
         radii = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist,
                            count=cfg.count)
         x0 = None
@@ -67,40 +74,40 @@ def generate(cfg, log=None):
         # and pad) is kept as it is and the graded and coarse particles are packed around it
         # (with their own random stream), so two band widths, or a band and the uniform fine
         # specimen, share every particle of the narrower band
-        r_lo = min(rmin * (1.0 + cfg.ovl_tol), rmax)
+        r_lo = min(rmin * (1.0 + ovl_tol), rmax)
         rf = draw_radii(rng, out.volume, dim, r_lo, rmax, cfg.phi, dist=cfg.radius_dist)
         if log:
             log(f"packing the uniform fine specimen first: {rf.size} particles")
-        resf = pack(out, rf, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+        resf = pack(out, rf, rng, ovl_tol=ovl_tol, max_iter=cfg.max_iter, log=log,
                     log_every=250)
-        if resf.r.min() < rmin * (1.0 - 1e-9):
+        if resf.r.min() < r_floor:
             raise InputError(f"the uniform fine packing of the nested band did not converge in "
                              f"--max-iter {cfg.max_iter} iterations: lower --phi or raise "
                              f"--max-iter (or --band-fill independent)")
         keep_f = gm.fine_region(band, resf.x)
         rng_fill = np.random.default_rng([cfg.seed, 1])
-        xc0, rc0 = gm.initial_state(rng_fill, out, band, cfg.phi, cfg.ovl_tol, cfg.radius_dist,
+        xc0, rc0 = gm.initial_state(rng_fill, out, band, cfg.phi, ovl_tol, cfg.radius_dist,
                                     skip_fine=True)
         x0 = np.concatenate([resf.x[keep_f], xc0])
         radii = np.concatenate([resf.r[keep_f], rc0])
         fixed = np.zeros(radii.size, dtype=bool)
         fixed[:int(keep_f.sum())] = True
     else:
-        x0, radii = gm.initial_state(rng, out, band, cfg.phi, cfg.ovl_tol, cfg.radius_dist)
+        x0, radii = gm.initial_state(rng, out, band, cfg.phi, ovl_tol, cfg.radius_dist)
     if log:
         tgt = f"count {cfg.count}" if cfg.count else f"target phi {cfg.phi}"
         log(f"packing {radii.size} particles ({cfg.radius_dist}-uniform radii), {tgt}")
         if band is not None:
             log(f"  multi-resolution ({cfg.band_fill}): {band.describe()}")
     if band is not None and cfg.band_fill == "nested":
-        res = pack(out, radii, rng_fill, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+        res = pack(out, radii, rng_fill, ovl_tol=ovl_tol, max_iter=cfg.max_iter, log=log,
                    log_every=250, x0=x0, length_unit=rmax, fixed=fixed)
     else:
-        res = pack(out, radii, rng, ovl_tol=cfg.ovl_tol, max_iter=cfg.max_iter, log=log,
+        res = pack(out, radii, rng, ovl_tol=ovl_tol, max_iter=cfg.max_iter, log=log,
                    log_every=250, x0=x0, length_unit=rmax if band is not None else None)
     x, r = res.x, res.r
     T["pack"] = time.time() - t
-    if r.min() < rmin * (1.0 - 1e-9):
+    if r.min() < r_floor:
         raise InputError(f"packing did not converge in --max-iter {cfg.max_iter} iterations (largest "
                          f"overlap left {res.info['max_overlap_before_shrink_over_rmin']:.3g} rmin): "
                          f"removing it would shrink radii to {r.min():.4g} m < --rmin {rmin:g}; "
