@@ -181,10 +181,9 @@ class ContactDeckOption(ct.LammpsTestCase):
     def setUpClass(cls):
         from test_examples import Specimens, generate
         b = Specimens.make()
-        # nearly equal disks (radius ratio 1.026; the generator cannot pack equal disks in
-        # a square) and disks of radius ratio 2, 20 mm square, M02
+        # equal disks and disks of radius ratio 2, 20 mm square, M02
         cls.mono = generate(os.path.join(b, "cube_mono"), "rect", "--width", "0.02",
-                            "--height", "0.02", "--material", "M02", "--rmin", "0.78e-3",
+                            "--height", "0.02", "--material", "M02", "--rmin", "0.8e-3",
                             "--rmax", "0.8e-3")
         cls.poly = generate(os.path.join(b, "cube_poly"), "rect", "--width", "0.02",
                             "--height", "0.02", "--material", "M02", "--rmin", "0.5e-3",
@@ -199,11 +198,16 @@ class ContactDeckOption(ct.LammpsTestCase):
 
     def elastic_ratio(self, data, name):
         """Platen force with contact series over the one with deform at the last sample
-        (the same platen travel, before any failure)."""
-        a, _ = self.curve(data, "deform", name + "_deform")
-        b, out = self.curve(data, "series", name + "_series")
+        (the same platen travel, 1000 steps: before any failure)."""
+        a, out_a = self.curve(data, "deform", name + "_deform", steps=1000)
+        b, out = self.curve(data, "series", name + "_series", steps=1000)
         with open(os.path.join(out, "meta.txt")) as fh:
             self.assertIn("contact series", fh.read())
+        for o in (out_a, out):
+            with open(os.path.join(o, "events.txt")) as fh:
+                ev = fh.read().split("ITEM: NUMBER OF ENTRIES\n")[1:]
+            self.assertTrue(ev)
+            self.assertTrue(all(e.split()[0] == "0" for e in ev), "a bond failed: " + o)
         k = len(a["force"]) - 1
         self.assertEqual(a["disp"][k], b["disp"][k])
         self.assertGreater(a["force"][k], 0.0)
@@ -213,15 +217,17 @@ class ContactDeckOption(ct.LammpsTestCase):
         # every contact spring gets (R_i + R_j) / (2 min(R_i, R_j)) x stiffer, between 1 and
         # (rmin + rmax) / (2 rmin); the bonds are unchanged.  An elastic network whose
         # springs all stiffen by factors in [1, c] stiffens by a factor in [1, c]:
-        # radius ratio 1.026 -> at most 1.013; ratio 2 -> at most 1.5, and measurably more
-        # than 1 (half the pair stiffness is the contact's)
+        # equal disks -> 1: the two forms are the same spring to round-off, which the
+        # dynamics amplify where a nearly touching pair starts its contact a step earlier
+        # or later (5e-5 measured after 1000 steps); ratio 2 -> at most 1.5, and measurably
+        # more than 1 (half the pair stiffness is the contact's; 1.0085 measured after
+        # 1000 steps, while the start ramp's dynamics still count)
         near = self.elastic_ratio(self.mono, "mono")
-        self.assertGreaterEqual(near, 1.0 - 1e-6)
-        self.assertLessEqual(near, 1.0128 + 1e-6)
+        self.assertAlmostEqual(near, 1.0, delta=1e-3)
         poly = self.elastic_ratio(self.poly, "poly")
-        self.assertGreater(poly, 1.02)
+        self.assertGreater(poly, 1.004)
         self.assertLess(poly, 1.5)
-        self.assertGreater(poly - 1.0, 3.0 * (near - 1.0))
+        self.assertGreater(poly - 1.0, 3.0 * abs(near - 1.0))
 
     def test_unknown_value_refused(self):
         deck = "include %s\n" % os.path.join(ct.ROOT, "examples", "calibration", "in.compression")
