@@ -39,6 +39,13 @@ def small_notched_beam(name):
                     "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3", "--seed", "3")
 
 
+def small_cube(name, rmin="0.5e-3", rmax="1e-3"):
+    """The 20 mm M02 square of the compression tests (radii 0.5-1 mm: about 175 disks),
+    generated once per name in the shared scratch folder."""
+    return generate(os.path.join(Specimens.make(), name), "rect", "--width", "0.02",
+                    "--height", "0.02", "--material", "M02", "--rmin", rmin, "--rmax", rmax)
+
+
 def run_deck(deck, workdir, np_=1, **variables):
     """Run examples/<deck> with -var root <repo> and the given variables (cwd workdir), then,
     as the drivers do, add the derived quantities to results.txt (cdem.post.derive)."""
@@ -186,8 +193,7 @@ class CalibrationDecks(ct.LammpsTestCase):
     def setUpClass(cls):
         b = Specimens.make()
         cls.spec = {
-            "cube": generate(os.path.join(b, "cube"), "rect", "--width", "0.02", "--height", "0.02",
-                             "--material", "M02", "--rmin", "0.5e-3", "--rmax", "1e-3"),
+            "cube": small_cube("cube"),
             "tension": generate(os.path.join(b, "tension"), "tension", "--width", "0.03",
                                 "--height", "0.09", "--material", "modified_mortar",
                                 "--rmin", "1e-3", "--rmax", "2e-3"),

@@ -23,15 +23,13 @@ import os
 
 import cdemtest as ct
 from test_deck_guards import run_deck as run_checked
-from test_examples import Specimens, generate, run_deck
+from test_examples import Specimens, generate, run_deck, small_cube
 
 
 class PlatenBand(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
-        cls.cube = generate(os.path.join(Specimens.make(), "cube_band"), "rect", "--width",
-                            "0.02", "--height", "0.02", "--material", "M02", "--rmin",
-                            "0.5e-3", "--rmax", "1e-3")
+        cls.cube = small_cube("cube_band")
         cls.disc = generate(os.path.join(Specimens.make(), "disc_band"), "disc", "--diameter",
                             "0.04", "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3")
 

@@ -18,7 +18,7 @@ The small specimens of test_examples.CalibrationDecks; about 30 s on 2 cores.
 import os
 
 import cdemtest as ct
-from test_examples import Specimens, generate, results, run_deck
+from test_examples import Specimens, generate, results, run_deck, small_cube
 from test_resume import assert_same_outputs, ck_step, rows
 
 ROOT = ct.ROOT
@@ -28,9 +28,7 @@ class ResumeUniaxial(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
         b = Specimens.make()
-        cls.cube = generate(os.path.join(b, "cube_resume"), "rect", "--width", "0.02",
-                            "--height", "0.02", "--material", "M02", "--rmin", "0.5e-3",
-                            "--rmax", "1e-3")
+        cls.cube = small_cube("cube_resume")
         cls.tension = generate(os.path.join(b, "tension_resume"), "tension", "--width", "0.03",
                                "--height", "0.09", "--material", "modified_mortar",
                                "--rmin", "1e-3", "--rmax", "2e-3")

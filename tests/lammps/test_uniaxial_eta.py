@@ -20,7 +20,7 @@ import os
 import re
 
 import cdemtest as ct
-from test_examples import Specimens, generate, run_deck
+from test_examples import run_deck, small_cube
 
 NCHECK = 200
 DMAX = 1.5e-5      # platen approach (m): a gauge strain of ~7e-4, about 1/4 of the peak's
@@ -29,9 +29,7 @@ DMAX = 1.5e-5      # platen approach (m): a gauge strain of ~7e-4, about 1/4 of 
 class CompressionEta(ct.LammpsTestCase):
     @classmethod
     def setUpClass(cls):
-        cls.cube = generate(os.path.join(Specimens.make(), "cube_eta"), "rect", "--width",
-                            "0.02", "--height", "0.02", "--material", "M02", "--rmin",
-                            "0.5e-3", "--rmax", "1e-3")
+        cls.cube = small_cube("cube_eta")
 
     def run_cube(self, name, **v):
         out = os.path.join(self.work, name)
