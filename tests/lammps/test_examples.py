@@ -11,6 +11,7 @@ Environment (tests/CMakeLists.txt): CDEM_LMP, CDEM_ROOT, PYTHONPATH=<repo>/tools
 """
 import math
 import os
+import re
 import subprocess
 import sys
 import unittest
@@ -37,6 +38,15 @@ def small_notched_beam(name):
     seed 3 (about 1100 disks), generated once per name in the shared scratch folder."""
     return generate(os.path.join(Specimens.make(), name), "beam", "--depth", "0.05",
                     "--material", "C10", "--rmin", "1e-3", "--rmax", "2e-3", "--seed", "3")
+
+
+def assert_eta_not_negative(tc, log):
+    """Every progress line's ETA >= 0, the last one too (stopped below stop_frac x peak:
+    the extrapolated fall is then already past it)."""
+    etas = re.findall(r"^progress: step .* ETA (-?[\d.]+) s", log, re.M)
+    tc.assertGreater(len(etas), 2)
+    # the sign as printed: a short run's last value rounds to "-0"
+    tc.assertEqual([x for x in etas if x.startswith("-")], [], "negative ETAs on progress lines")
 
 
 def small_cube(name, rmin="0.5e-3", rmax="1e-3"):
@@ -223,9 +233,10 @@ class CalibrationDecks(ct.LammpsTestCase):
 
     def test_compression(self):
         out = os.path.join(self.work, "comp")
-        run_deck("calibration/in.compression", self.work, data=self.spec["cube"], outdir=out,
-                 specimen="cube20", vplaten=0.1)
+        log = run_deck("calibration/in.compression", self.work, data=self.spec["cube"],
+                       outdir=out, specimen="cube20", vplaten=0.1)
         r, c = self.check_results(out, ["peak_force", "strength", "E", "poisson", "E_platen"])
+        assert_eta_not_negative(self, log)
         self.assertAlmostEqual(r["strength"], r["peak_force"] / (0.02 * 1.0), delta=0.03 * r["strength"])
         self.assertTrue(5e9 < r["E"] < 6e10, r["E"])           # order of the mortar's 25 GPa
         self.assertTrue(0.0 < r["poisson"] < 0.5, r["poisson"])
@@ -345,6 +356,7 @@ class NotchedBeam(ct.LammpsTestCase):
         self.assertGreater(self.curve["cmod"][-1], self.curve["cmod"][ipk])
         r = results(self.out)
         self.assertIn("force_below", r["stop_reason"])
+        assert_eta_not_negative(self, self.log)
 
     def test_crack_from_the_notch_tip(self):
         ev = lammps_io.concat_snapshots(lammps_io.read_dump_local(
