@@ -85,6 +85,10 @@ PROCEDURES = {
     # stiffer (doc/theory/motion_damping.md, "Stable time step"); measured, not for use
     "volume083_floor": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                             vars=["-var", "mfloor", "{rmax}"]),
+    # ... with frictionless platens (the floor's specimens): the platen friction's share of
+    # the cylinder/cube ratio
+    "volume083_floor_mu0": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
+                                vars=["-var", "mfloor", "{rmax}", "-var", "mu_plat", "0"]),
     # ... denser: phi 0.85 (above the jamming of a stress-free packing, the generator
     # shrinks the overlapped particles), with the floor: does the coordination close the
     # modulus gap of the 0.25-0.5 mm specimens?
@@ -157,6 +161,30 @@ TESTS = {
         gen=["rect", "--width", "0.04", "--height", "0.04"] + R2, deck="calibration/in.compression",
         vars=["-var", "specimen", "cube40"],
         q=[("strength", "strength", 1e-6, "MPa"), ("E_cube40", "E", 1e-9, "GPa")]),
+    # the cube's width at the cylinder's slenderness 2: does the cylinder/cube ratio come
+    # from the slenderness (platen confinement) or from the size (110 against 40 mm)?
+    "M02_compression_rect40x80": dict(
+        material="M02", test="compression_rect40x80", params="M02",
+        gen=["rect", "--width", "0.04", "--height", "0.08"] + R2, deck="calibration/in.compression",
+        vars=["-var", "specimen", "rect40x80"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E_rect40x80", "E", 1e-9, "GPa")]),
+    # the size effect at slenderness 1 (20, 40, 80 mm squares)
+    "M02_compression_cube20": dict(
+        material="M02", test="compression_cube20", params="M02",
+        gen=["rect", "--width", "0.02", "--height", "0.02"] + R2, deck="calibration/in.compression",
+        vars=["-var", "specimen", "cube20"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube20", "E", 1e-9, "GPa")]),
+    "M02_compression_cube80": dict(
+        material="M02", test="compression_cube80", params="M02",
+        gen=["rect", "--width", "0.08", "--height", "0.08"] + R2, deck="calibration/in.compression",
+        vars=["-var", "specimen", "cube80"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube80", "E", 1e-9, "GPa")]),
+    # ... and half that size: the size effect at slenderness 2 (20 x 40, 40 x 80, 110 x 220)
+    "M02_compression_rect20x40": dict(
+        material="M02", test="compression_rect20x40", params="M02",
+        gen=["rect", "--width", "0.02", "--height", "0.04"] + R2, deck="calibration/in.compression",
+        vars=["-var", "specimen", "rect20x40"],
+        q=[("strength", "strength", 1e-6, "MPa"), ("E_rect20x40", "E", 1e-9, "GPa")]),
     "M02_compression_cylinder110x220": dict(
         material="M02", test="compression_cylinder110x220", count=49627, params="M02",
         gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
