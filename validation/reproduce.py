@@ -133,6 +133,18 @@ def procedure_gen(proc, study_count):
 #: (quantity name of validation/study_model.csv, results.txt key, scale, unit)
 R1 = ["--rmin", "0.5e-3", "--rmax", "0.75e-3"]      # the first mortar's series
 R2 = ["--rmin", "0.25e-3", "--rmax", "0.5e-3"]      # the size-effect series (M02, C10)
+
+
+def m02_rect(w_mm, h_mm):
+    """An M02 rectangle W x H mm at the size-effect series' radii between the platens
+    (label cube<W> if square, else rect<W>x<H>; its E has no study value)."""
+    label = f"cube{w_mm}" if w_mm == h_mm else f"rect{w_mm}x{h_mm}"
+    return dict(material="M02", test=f"compression_{label}", params="M02",
+                gen=["rect", "--width", "%g" % (w_mm * 1e-3), "--height", "%g" % (h_mm * 1e-3)] + R2,
+                deck="calibration/in.compression", vars=["-var", "specimen", label],
+                q=[("strength", "strength", 1e-6, "MPa"), (f"E_{label}", "E", 1e-9, "GPa")])
+
+
 TESTS = {
     "first_mortar_compression": dict(
         material="first_mortar", test="compression", count=1137, params="modified_mortar",
@@ -156,35 +168,15 @@ TESTS = {
         material="concrete16", test="brazilian", count=6828, params="concrete16",
         gen=["disc"] + R1, deck="calibration/in.brazilian", vars=[],
         q=[("strength", "strength", 1e-6, "MPa")]),
-    "M02_compression_cube40": dict(
-        material="M02", test="compression_cube40", params="M02",
-        gen=["rect", "--width", "0.04", "--height", "0.04"] + R2, deck="calibration/in.compression",
-        vars=["-var", "specimen", "cube40"],
-        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube40", "E", 1e-9, "GPa")]),
+    "M02_compression_cube40": m02_rect(40, 40),
     # the cube's width at the cylinder's slenderness 2: does the cylinder/cube ratio come
     # from the slenderness (platen confinement) or from the size (110 against 40 mm)?
-    "M02_compression_rect40x80": dict(
-        material="M02", test="compression_rect40x80", params="M02",
-        gen=["rect", "--width", "0.04", "--height", "0.08"] + R2, deck="calibration/in.compression",
-        vars=["-var", "specimen", "rect40x80"],
-        q=[("strength", "strength", 1e-6, "MPa"), ("E_rect40x80", "E", 1e-9, "GPa")]),
-    # the size effect at slenderness 1 (20, 40, 80 mm squares)
-    "M02_compression_cube20": dict(
-        material="M02", test="compression_cube20", params="M02",
-        gen=["rect", "--width", "0.02", "--height", "0.02"] + R2, deck="calibration/in.compression",
-        vars=["-var", "specimen", "cube20"],
-        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube20", "E", 1e-9, "GPa")]),
-    "M02_compression_cube80": dict(
-        material="M02", test="compression_cube80", params="M02",
-        gen=["rect", "--width", "0.08", "--height", "0.08"] + R2, deck="calibration/in.compression",
-        vars=["-var", "specimen", "cube80"],
-        q=[("strength", "strength", 1e-6, "MPa"), ("E_cube80", "E", 1e-9, "GPa")]),
-    # ... and half that size: the size effect at slenderness 2 (20 x 40, 40 x 80, 110 x 220)
-    "M02_compression_rect20x40": dict(
-        material="M02", test="compression_rect20x40", params="M02",
-        gen=["rect", "--width", "0.02", "--height", "0.04"] + R2, deck="calibration/in.compression",
-        vars=["-var", "specimen", "rect20x40"],
-        q=[("strength", "strength", 1e-6, "MPa"), ("E_rect20x40", "E", 1e-9, "GPa")]),
+    "M02_compression_rect40x80": m02_rect(40, 80),
+    # the size effect at slenderness 1 (20, 40, 80 mm squares) and 2 (20 x 40, 40 x 80,
+    # the 110 x 220 cylinder)
+    "M02_compression_cube20": m02_rect(20, 20),
+    "M02_compression_cube80": m02_rect(80, 80),
+    "M02_compression_rect20x40": m02_rect(20, 40),
     "M02_compression_cylinder110x220": dict(
         material="M02", test="compression_cylinder110x220", count=49627, params="M02",
         gen=["cylinder"] + R2, deck="calibration/in.compression", vars=["-var", "specimen", "cylinder110x220"],
