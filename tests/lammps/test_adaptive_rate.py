@@ -137,10 +137,46 @@ class AdaptiveRate(ct.LammpsTestCase):
     def test_bad_values_refused(self):
         for kw, word in ((dict(rate="fast"), "rate fast"), (dict(rate="adaptive", kfrac=1.5), "kfrac (1.5)"),
                          (dict(rate="adaptive", vfast=0.001), "vfast (0.001)"),
-                         (dict(eta_kprior=-1), "eta_kprior -1")):
+                         (dict(eta_kprior=-1), "eta_kprior -1"), (dict(eta_pkmin=-1), "eta_pkmin -1")):
             with self.assertRaises(ct.LammpsError) as e:
                 self.run_prism("bad", maxsteps=10, **kw)
             self.assertIn(word, str(e.exception))
+
+    def test_eta_keeps_the_rising_estimate_through_a_dip(self):
+        # the prism with its own (breaking) strengths, constant rate: the ETA only prints, so
+        # the curve is the same whatever its options.  With P_exp out of reach (eta_sigma
+        # 1e12 Pa) the rising-branch estimate ends at the displacement cap, and every force
+        # drop is below eta_pkmin x P_exp: after the peak the line must keep naming the step
+        # at which the platen reaches dmax, as it did before the peak; with eta_pkmin 0 the
+        # drop is the peak and the force decay since it sets an earlier end
+        v = dict(material="M02", vplaten=VPLATEN, dumps=0, ncheck=100, nout=100, eta_sigma=1e12)
+        runs = {}
+        for k in (0.7, 0):
+            out = os.path.join(self.work, "dip_%g" % k)
+            runs[k] = (out, run_deck("calibration/in.prism_bending", self.work, data=self.prism,
+                                     outdir=out, eta_pkmin=k, **v))
+        with open(os.path.join(runs[0.7][0], "curve.txt")) as a, open(os.path.join(runs[0][0], "curve.txt")) as b:
+            self.assertEqual(a.read(), b.read(), "the ETA's options change the physics")
+        ends = {}
+        for k, (out, log) in runs.items():
+            stop = re.search(r"^concrete-dem tpb: stopped \((\S+)\) at step (\d+)", log, re.M)
+            self.assertIsNotNone(stop)
+            self.assertIn("force_below", stop.group(1), "the prism breaks before dmax")
+            past = re.search(r"^concrete-dem tpb: past the peak", log, re.M)
+            self.assertIsNotNone(past)
+            pat = r"^progress: step (\d+) .*\(estimate\) end_step (\d+)"
+            ends[k] = ([int(e) for _, e in re.findall(pat, log[:past.start()], re.M)],
+                       [int(e) for _, e in re.findall(pat, log[past.end():], re.M)], int(stop.group(2)))
+        before, after, last = ends[0.7]
+        self.assertGreater(len(before), 5)
+        self.assertGreater(len(after), 5)
+        cap = before[-1]
+        self.assertGreater(cap, 2 * last, "the rising-branch estimate ends at dmax, far beyond the break")
+        for e in after:
+            self.assertLessEqual(abs(e - cap), v["ncheck"], "kept through the dip")
+        _, after0, _ = ends[0]
+        self.assertGreater(len(after0), 5)
+        self.assertLess(max(after0[1:]), cap / 2, "eta_pkmin 0: the force decay sets the end")
 
 
 if __name__ == "__main__":
