@@ -3,7 +3,7 @@
 #
 #   bash tools/run-main.sh                 # default: the study's procedure at a coarse resolution
 #   bash tools/run-main.sh --full          # the study's radii 0.25-0.5 mm everywhere (83 488 disks for D1, hours)
-#   bash tools/run-main.sh --study         # the study's procedure: its radii in a band, walls (~1 h)
+#   bash tools/run-main.sh --study         # the study's procedure: its radii in a band, walls (30-45 min)
 #   bash tools/run-main.sh --rmin 0.5e-3 --rmax 1e-3 --vplaten 0.01 --out out/main_r05
 #   bash tools/run-main.sh --bond softening --material C10   # exponential-softening bond
 #   bash tools/run-main.sh -- -var gravity 1 -var damping 0.7  # extra deck variables
@@ -22,7 +22,7 @@
 #   (flat rigid-wall supports and platen, 0.002 m/s), adaptive rate.
 #   --study          the study's resolution: radii 0.25-0.5 mm only in the band on the
 #                    ligament (--band auto; 0.5-1 mm outside), checkpoints every 50 000
-#                    steps; D1: 42 030 disks, 431 000 steps, 3601 s on 2 ranks, P_max
+#                    steps; D1 seed 1: 42 030 disks, 527 500 steps, 2695 s on 2 ranks, P_max
 #                    4.82 kN (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --radius-dist volume|number   the generator's radius law (default volume; number:
