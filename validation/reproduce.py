@@ -89,6 +89,14 @@ PROCEDURES = {
     # the cylinder/cube ratio
     "volume083_floor_mu0": dict(gen=["--radius-dist", "volume", "--phi", "0.83"], protocol="study",
                                 vars=["-var", "mfloor", "{rmax}", "-var", "mu_plat", "0"]),
+    # ... with the bond gap tolerance doubled (0.2 rmin): at radii 0.25-0.5 mm the same
+    # absolute tolerance (50 um) as 0.1 rmin gives at the first mortar's 0.5-0.75 mm; the
+    # same packing with more bonds (4.29 -> 4.54 per particle on the M02 cube)
+    "volume083_floor_gap02": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.2"],
+                                  protocol="study", vars=["-var", "mfloor", "{rmax}"]),
+    # ... the same without the floor (paired with volume083: the bending prism)
+    "volume083_gap02": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.2"],
+                            protocol="study"),
     # ... denser: phi 0.85 (above the jamming of a stress-free packing, the generator
     # shrinks the overlapped particles), with the floor: does the coordination close the
     # modulus gap of the 0.25-0.5 mm specimens?

@@ -9,8 +9,10 @@ displacement agrees within 2 % of the final force over the loaded part of the cu
 vfast = 10 vplaten the force oscillates by about 1.5 % about the constant-rate curve), and
 within 1 % at the end once the platen has slowed down to vplaten.  The ETA's fitted line
 (eta_stiffness, eta_offset in results.txt) is the curve's slope within 2 % and passes within
-0.05 dmax of the origin.  The platen velocity stays within [0, vfast] before the switch, never
-increases after it and is vplaten (to 1e-6) once tdecel has passed; the displacement is
+0.05 dmax of the origin; before the peak of a specimen far stronger than eta_sigma its end
+lies ahead of the platen (by (eta_dendf - 1) x the travel from d0; asserted: a tenth of the
+travel) and moves on with it.  The platen velocity stays within [0, vfast] before the
+switch, never increases after it and is vplaten (to 1e-6) once tdecel has passed; the displacement is
 continuous.  Unknown or inconsistent options stop with an error naming them.
 
 A 20 x 80 mm mortar prism at radii 1-2 mm (173 disks); about 30 s on one core.
@@ -177,6 +179,29 @@ class AdaptiveRate(ct.LammpsTestCase):
         _, after0, _ = ends[0]
         self.assertGreater(len(after0), 5)
         self.assertLess(max(after0[1:]), cap / 2, "eta_pkmin 0: the force decay sets the end")
+
+    def test_eta_grows_past_the_expected_peak(self):
+        # a prism far stronger than eta_sigma (1e5 Pa: P_exp is passed early on the rising
+        # branch): the assumed end d0 + eta_dendf x P_exp / K is soon behind the platen.
+        # Before the peak every estimate must still lie ahead of its own step, by at least
+        # (eta_dendf - 1) x the travel so far (less the fitted offset d0, at most a few
+        # checks here), and must grow with the run; it used to read ETA 0 s there
+        v = dict(material="M02", vplaten=VPLATEN, dumps=0, ncheck=100, nout=100, eta_sigma=1e5)
+        out = os.path.join(self.work, "past_pexp")
+        log = run_deck("calibration/in.prism_bending", self.work, data=self.prism, outdir=out, **v)
+        past = re.search(r"^concrete-dem tpb: past the peak", log, re.M)
+        self.assertIsNotNone(past, "the prism breaks")
+        pat = r"^progress: step (\d+) disp ([0-9.eE+-]+) mm .*\(estimate\) end_step (\d+)"
+        rows = [(int(a), float(d), int(e)) for a, d, e in re.findall(pat, log[:past.start()], re.M)]
+        self.assertGreater(len(rows), 5)
+        for (st, d, e) in rows:
+            self.assertGreater(e, st, "an estimate before the peak ends after its own step")
+        ends = [e for _, _, e in rows]
+        self.assertTrue(all(b >= a for a, b in zip(ends, ends[1:])), "the end moves on with the run")
+        st, d, e = rows[-1]
+        # (travel d mm at vplaten per step dt; the last rising check: at least 0.1 x that travel ahead)
+        dt = float(re.search(r"^dt ([0-9.eE+-]+)", open(os.path.join(out, "results.txt")).read(), re.M).group(1))
+        self.assertGreater((e - st) * VPLATEN * dt, 0.1 * d * 1e-3)
 
 
 if __name__ == "__main__":
