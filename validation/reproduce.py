@@ -94,6 +94,11 @@ PROCEDURES = {
     # same packing with more bonds (4.29 -> 4.54 per particle on the M02 cube)
     "volume083_floor_gap02": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.2"],
                                   protocol="study", vars=["-var", "mfloor", "{rmax}"]),
+    # ... with the platens 5x slower (0.002 m/s each): the 40 mm cube at about the strain
+    # rate that 0.01 m/s gives the 220 mm cylinder; is the cylinder/cube ratio a rate effect?
+    "volume083_floor_v0.002": dict(gen=["--radius-dist", "volume", "--phi", "0.83"],
+                                   protocol="study",
+                                   vars=["-var", "mfloor", "{rmax}", "-var", "vplaten", "0.002"]),
     # ... the same without the floor (paired with volume083: the bending prism)
     "volume083_gap02": dict(gen=["--radius-dist", "volume", "--phi", "0.83", "--gap-tol", "0.2"],
                             protocol="study"),

@@ -268,6 +268,45 @@ class CalibrationDecks(ct.LammpsTestCase):
         self.assertIn("splitting strength", txt)
         self.assertTrue(os.path.exists(os.path.join(out, "hondros.png")))
 
+    def test_brazilian_stops_a_travel_past_the_peak(self):
+        # -var stop_travel T: once past the peak (below postfrac x peak after it), the run
+        # stops at the first check (ncheck steps) where the platens have travelled T x their
+        # travel at the peak beyond it. The study's C10 discs otherwise carried 0.6-0.9 x
+        # the peak on their wedged halves for hours. The rule acts after the peak only, so
+        # the strength is the reference one's.
+        out = os.path.join(self.work, "braz_travel")
+        T = 0.2
+        log = run_deck("calibration/in.brazilian", self.work, data=self.spec["disc"], outdir=out,
+                       vplaten=0.1, stop_travel=T)
+        r, c = self.check_results(out, ["peak_force", "strength"])
+        self.assertEqual(r["stop_reason"], "travel_0.2_x_peak_travel_past_the_peak")
+        # past the peak the ETA's end step is not beyond the travel stop (one check of slack)
+        post = log[log.index("past the peak"):]
+        ends = [int(e) for e in re.findall(r"^progress: step \d+ .* end_step (\d+)", post, re.M)]
+        self.assertGreater(len(ends), 0)
+        self.assertLessEqual(max(ends), int(r["steps"]) + 500)
+        self.assertAlmostEqual(r["peak_force"] / CALIBRATION_REF["braz"]["peak_force"], 1.0,
+                               delta=CALIBRATION_RTOL)
+        m = lammps_io.read_keyvalue(os.path.join(out, "meta.txt"))
+        self.assertEqual(float(m["stop_travel"]), T)
+        dpk, dend = float(r["disp_peak"]), float(r["final_disp"])
+        self.assertGreater(dend - dpk, T * dpk)
+        self.assertGreater(float(r["final_force"]), 0.5 * r["peak_force"])   # not the force rule
+        # the same disc with the rule off runs on to the force rule: the same peak, later
+        ref = os.path.join(self.work, "braz_travel_off")
+        run_deck("calibration/in.brazilian", self.work, data=self.spec["disc"], outdir=ref,
+                 vplaten=0.1, stop_travel=0)
+        r0 = results(ref)
+        self.assertEqual(r0["stop_reason"], "force_below_0.5_x_peak")
+        self.assertEqual(r0["peak_force"], r["peak_force"])
+        self.assertLess(r["steps"], r0["steps"])
+        # a negative travel is refused, naming the value
+        err = ct.run("include %s\n" % os.path.join(ROOT, "examples", "calibration", "in.brazilian"),
+                     os.path.join(self.work, "braz_travel_bad"), expect_error=True,
+                     variables={"root": ROOT, "data": self.spec["disc"], "stop_travel": -1,
+                                "outdir": os.path.join(self.work, "braz_travel_bad")})
+        self.assertIn("stop_travel -1", err)
+
     def test_brazilian_jaws(self):
         # the same disc between curved jaws (radius 1.5 R): the load spreads over an arc,
         # the splitting strength stays of the order of the flat platens' (measured on the
