@@ -270,8 +270,8 @@ class CalibrationDecks(ct.LammpsTestCase):
 
     def test_brazilian_stops_a_travel_past_the_peak(self):
         # -var stop_travel T: once past the peak (below postfrac x peak after it), the run
-        # stops at the first check (ncheck steps) where the platens have travelled T x their
-        # travel at the peak beyond it. The study's C10 discs otherwise carried 0.6-0.9 x
+        # stops at a check where the platens have travelled T x their travel at the peak
+        # beyond it. The study's C10 discs otherwise carried 0.6-0.9 x
         # the peak on their wedged halves for hours. The rule acts after the peak only, so
         # the strength is the reference one's.
         out = os.path.join(self.work, "braz_travel")
