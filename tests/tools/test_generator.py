@@ -74,6 +74,8 @@ SPECS = {
     "rect": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "5"],
     "rect_same": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "5"],
     "rect_other": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "6"],
+    # the same packing as "rect", bonds within 50 um (an absolute gap, 0.2 rmin here)
+    "rect_gap": ["rect", "--width", "0.02", "--height", "0.02", "--seed", "5", "--gap", "5e-5"],
     # Brazilian disc, coarse, concrete16 reference grading scaled down
     "disc": ["disc", "--diameter", "0.11", "--material", "concrete16", "--rmin", "0.6e-3",
              "--rmax", "1.2e-3", "--seed", "2"],
@@ -339,6 +341,18 @@ class TestBonds(unittest.TestCase):
     def test_bonds_touching_and_typed(self):
         for name in CASES:
             self._check(name)
+
+    def test_absolute_gap(self):
+        """--gap G: the packing of the same seed, bonds = its pairs within G (not G x rmin)."""
+        a, g = CASES["rect"], CASES["rect_gap"]
+        self.assertEqual(g["vars"]["bond_gap_tol"], 5e-5)
+        self.assertAlmostEqual(a["vars"]["bond_gap_tol"], 0.1 * a["vars"]["rmin"], delta=1e-15)
+        np.testing.assert_array_equal(a["data"]["atoms"][:, 3:8], g["data"]["atoms"][:, 3:8])
+        pairs = lambda c: set(map(tuple, np.sort(c["data"]["bonds"][:, 2:4], axis=1).tolist()))
+        pa, pg = pairs(a), pairs(g)
+        self.assertTrue(pa < pg)            # every 25 um bond, and more
+        self.assertGreater(len(pg), 1.03 * len(pa))
+        self.assertEqual(g["json"]["options"]["gap"], 5e-5)
 
     def test_all_three_types_in_concrete(self):
         v = CASES["beam"]["vars"]
@@ -678,6 +692,15 @@ class TestBadInput(unittest.TestCase):
         self.assertIn("generate: error: --phi 1.2", p.stderr)
         self.assertNotIn("Traceback", p.stderr)
 
+    def test_gap_and_gap_tol_exclusive(self):
+        p = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "generate"), "rect",
+                            "--gap", "5e-5", "--gap-tol", "0.2", "-q", "-o",
+                            os.path.join(TMP, "bad")], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--gap", p.stderr)
+        self.assertIn("not allowed with", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(TMP, "bad.data")))
+
     def test_cases(self):
         sq = ["rect", "--width", "0.02", "--height", "0.02"]
         self._refused(sq + ["--phi", "1.2"], "--phi 1.2")
@@ -687,6 +710,8 @@ class TestBadInput(unittest.TestCase):
         self._refused(sq + ["--rmin=-1e-3"], "--rmin -0.001")
         self._refused(sq + ["--dim", "3", "--thickness=-0.01"], "--thickness -0.01")
         self._refused(sq + ["--count", "0"], "--count 0")
+        self._refused(sq + ["--gap=-1e-5"], "--gap -1e-05")
+        self._refused(sq + ["--gap", "1e-3"], "--gap 0.001")      # >= rmax 0.5 mm
         # non-convergence: the final shrink would take radii below rmin
         self._refused(sq + ["--rmin", "0.5e-3", "--rmax", "1e-3", "--max-iter", "20"],
                       "did not converge")

@@ -41,6 +41,7 @@ class GeneratorConfig:
     count: Optional[int] = None
     phi: float = 0.83
     gap_tol: float = 0.1
+    gap: Optional[float] = None          # bond gap as a length (m); overrides gap_tol
     ovl_tol: float = 1e-2
     max_iter: int = 20000
     density: float = 2100.0
@@ -126,6 +127,9 @@ class GeneratorConfig:
             raise InputError(f"--rmin {self.rmin:g} > --rmax {self.rmax:g}")
         if not (math.isfinite(self.gap_tol) and self.gap_tol >= 0):
             raise InputError(f"--gap-tol {self.gap_tol:g}: must be >= 0")
+        if self.gap is not None and not (math.isfinite(self.gap) and 0 <= self.gap < self.rmax):
+            raise InputError(f"--gap {self.gap:g}: must be a length (m) >= 0 and below --rmax "
+                             f"{self.rmax:g}")
         if self.b is not None and not self.b > 0:
             raise InputError(f"--b {self.b:g}: must be > 0")
         if self.dim not in PHI_MAX:
