@@ -117,6 +117,10 @@ class GeneratorConfig:
             words += [opt] if v is True else [opt, str(v)]
         return " ".join(words)
 
+    def bond_gap(self, rmin):
+        """The bond gap (m) at local radius scale rmin: --gap if set, else gap_tol x rmin."""
+        return self.gap if self.gap is not None else self.gap_tol * rmin
+
     def check(self):
         """Refuse inconsistent options before any work (InputError naming the value)."""
         for k in ("rmin", "rmax", "density", "scale", "ovl_tol"):

@@ -187,12 +187,8 @@ def generate(cfg, log=None):
 
     # ---- bonds
     t = time.time()
-    if cfg.gap is not None:    # one length everywhere (PFC's bond gap)
-        gap_tol = cfg.gap
-    elif band is not None:     # the tolerance follows the local radius scale (rmin in the band)
-        gap_tol = cfg.gap_tol * band.limits(x)[0]
-    else:
-        gap_tol = cfg.gap_tol * rmin
+    # gap_tol x the local rmin in a band specimen (rmin in the band); --gap: one length
+    gap_tol = cfg.bond_gap(band.limits(x)[0] if band is not None else rmin)
     bonds, gaps = gb.find_bonds(tree, x, r, gap_tol, split)
     pp = (plate[bonds[:, 0]] > 0) & (plate[bonds[:, 1]] > 0)   # no bonds inside a plate
     bonds, gaps = bonds[~pp], gaps[~pp]
@@ -311,7 +307,7 @@ def statistics(cfg, spec, x, r, bonds, btype, gaps, typ, owner, agg_c, agg_r, ag
     st["fabric_eig_ratio"] = ratio
     bi = inner[bonds[:, 0]] & inner[bonds[:, 1]] if bonds.size else np.zeros(0, bool)
     st["fabric_eig_ratio_interior"] = gb.fabric(x, bonds[bi])[1] if bi.any() else None
-    st["bond_gap_tol"] = cfg.gap if cfg.gap is not None else cfg.gap_tol * rmin
+    st["bond_gap_tol"] = cfg.bond_gap(rmin)
     st["bond_gap"] = {"min": float(gaps.min()) if gaps.size else None,
                       "max": float(gaps.max()) if gaps.size else None,
                       "mean": float(gaps.mean()) if gaps.size else None}
