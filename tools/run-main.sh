@@ -18,12 +18,12 @@
 #   --full           radii 0.25-0.5 mm everywhere (the study's size-effect resolution; with
 #                    volume-uniform radii 83 488 disks for D1, ~2 h estimated, not run)
 #   The procedure (every run, validation/reproduction.md): volume-uniform radii (the
-#   study's particle counts), the notch cut after the aggregates, -var protocol study
-#   (flat rigid-wall supports and platen, 0.002 m/s), adaptive rate.
+#   study's particle counts), bonds within 0.2 rmin, the notch cut after the aggregates,
+#   -var protocol study (flat rigid-wall supports and platen, 0.002 m/s), adaptive rate.
 #   --study          the study's resolution: radii 0.25-0.5 mm only in the band on the
 #                    ligament (--band auto; 0.5-1 mm outside), checkpoints every 50 000
-#                    steps; D1 seed 1: 42 030 disks, 527 500 steps, 2695 s on 2 ranks, P_max
-#                    4.82 kN (measured)
+#                    steps; D1 seeds 1-3: 42 036-42 132 disks, P_max 4.68 +- 0.66 kN,
+#                    2248-2630 s on 2 ranks to 0.7 x the peak (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --radius-dist volume|number   the generator's radius law (default volume; number:
 #                    uniform in number, the generator's default)
@@ -36,6 +36,10 @@
 #   --mfloor R       mass floor (m; default 0 = off): the particles lighter than one of radius
 #                    R get its mass, dt grows by R / rmin (doc/examples.md, "Quasi-static
 #                    loading"; its accuracy in bench/accuracy, knob mfloor)
+#   --gap-tol T      bond gap tolerance, fraction of rmin (default 0.2: the procedure's bonds
+#                    within 50 um at the C10/M02 sets' radii 0.25-0.5 mm, the same fraction
+#                    of rmin at any other radii, so the bonds per particle stay the set's)
+#   --gap G          bond gap as a length instead (m; the generator's --gap)
 #   --size D1|D2|D3  beam (default D1)     --material M02|C05|C10|C20 (default C10)
 #   --bond parallel|softening (default parallel)   --seed N (default 1)   --np N (default 2)
 #   --skip-build     do not run tools/build.sh (use the lmp already built)
@@ -44,7 +48,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
 out=""; full=0; rmin=0.75e-3; rmax=1.5e-3; vplaten=0.002; rate=adaptive; size=D1; material=C10; bond=parallel
-seed=1; np=2; build=1; extra=(); band=(); ckpt=(); rdist=volume; supports=wall; mfloor=0
+seed=1; np=2; build=1; extra=(); band=(); ckpt=(); rdist=volume; supports=wall; mfloor=0; gap=(--gap-tol 0.2)
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
@@ -59,6 +63,8 @@ while [ $# -gt 0 ]; do
     --vplaten) vplaten=$2; shift 2 ;;
     --rate) rate=$2; shift 2 ;;
     --mfloor) mfloor=$2; shift 2 ;;
+    --gap-tol) gap=(--gap-tol "$2"); shift 2 ;;
+    --gap) gap=(--gap "$2"); shift 2 ;;
     --size) size=$2; shift 2 ;;
     --material) material=$2; shift 2 ;;
     --bond) bond=$2; shift 2 ;;
@@ -66,7 +72,7 @@ while [ $# -gt 0 ]; do
     --np) np=$2; shift 2 ;;
     --skip-build) build=0; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,41p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,45p' "$0"; exit 0 ;;
     *) echo "run-main: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -91,7 +97,7 @@ LMP=$($PY -m cdem.run --find-lmp) || exit 1
 spec="$out/specimen/${size}_${material}"
 echo "[main] generating the $size $material beam, radii $rmin-$rmax m, seed $seed -> $spec.data"
 $PY tools/generate beam --size "$size" --material "$material" --rmin "$rmin" --rmax "$rmax" \
-    --seed "$seed" --radius-dist "$rdist" "${band[@]}" -q -o "$spec"
+    --seed "$seed" --radius-dist "$rdist" "${band[@]}" "${gap[@]}" -q -o "$spec"
 natoms=$(sed -n 's/^variable natoms equal //p' "$spec.vars")
 echo "[main] $natoms particles, $(sed -n 's/^variable nbonds equal //p' "$spec.vars") bonds"
 

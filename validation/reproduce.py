@@ -8,12 +8,16 @@ record every run.
     validation/reproduce.py table [--procedure NAME ...]   # -> validation/reproduction.csv
     validation/reproduce.py plot --procedure NAME [...] [--seed 1] [--tests a,b] [--png F]   # -> validation/*.png
     validation/reproduce.py poisson [--procedure NAME ...]  # -> validation/poisson_vs_load.csv
+    validation/reproduce.py status                         # -> validation/reproduction_status.csv
 
 A procedure is a named set of generator options (PROCEDURES below) plus the deck's
 protocol; `run` appends one row per run and quantity to validation/reproduction_runs.csv
 (with the command lines that made it) and keeps the run folders in out/reproduction/.
 `table` writes validation/reproduction.csv: mean and sample sd over the seeds of each
 (procedure, test, quantity), next to the study's model value (validation/study_model.csv).
+`status` reads that table for the procedure chosen (CHOSEN below) and the earlier choice
+(EARLIER), and says which of the study's values each reproduces within the issue's
+tolerances (STATUS_TOL).
 Runs are independent single-rank LAMMPS processes, `--jobs` of them at a time (on a 2-core
 machine two 1-rank runs give more runs per hour than one 2-rank run).
 """
@@ -130,6 +134,46 @@ PROCEDURES = {
                                          "-var", "dtf_floor_max", "1.3"]),
 }
 
+
+#: which procedure's rows stand for a study value: (material, test, quantity) -> procedure.
+#: CHOSEN (25 December): bonds within 50 um at each parameter set's own radii, i.e. 0.1 rmin
+#: at 0.5-0.75 mm (the first mortar, concrete16: the generator's default) and 0.2 rmin at
+#: 0.25-0.5 mm (M02, C10); the 110 x 220 cylinders and the M02 cube with the mass floor.
+#: The direct-tension elongation is the middle half's (the study measures the specimen,
+#: not the plates' travel).
+_COMMON = {
+    ("first_mortar", "compression", "strength"): "volume083",
+    ("first_mortar", "compression", "E"): "volume083",
+    ("first_mortar", "compression", "poisson"): "volume083",
+    ("first_mortar", "direct_tension", "strength"): "volume083",
+    ("first_mortar", "direct_tension", "gauge_elongation_at_peak"): "volume083",
+    ("concrete16", "compression", "strength"): "volume083",
+    ("concrete16", "compression", "E"): "volume083",
+    ("concrete16", "brazilian", "strength"): "volume083",
+}
+CHOSEN = {**_COMMON, **{
+    ("M02", "compression_cube40", "strength"): "volume083_floor_gap02",
+    ("M02", "compression_cylinder110x220", "strength"): "volume083_floor_gap02",
+    ("M02", "compression_cylinder110x220", "E"): "volume083_floor_gap02",
+    ("M02", "bending_prism40x40x160", "peak_force"): "volume083_gap02",
+    ("C10", "compression_cylinder110x220", "strength"): "volume083_floor_gap02",
+    ("C10", "compression_cylinder110x220", "E"): "volume083_floor_gap02",
+    ("C10", "brazilian", "strength"): "volume083_gap02",
+}}
+#: the earlier choice: 0.1 rmin at every radii
+EARLIER = {**_COMMON, **{
+    ("M02", "compression_cube40", "strength"): "volume083",
+    ("M02", "compression_cylinder110x220", "strength"): "volume083_floor",
+    ("M02", "compression_cylinder110x220", "E"): "volume083_floor",
+    ("M02", "bending_prism40x40x160", "peak_force"): "volume083",
+    ("C10", "compression_cylinder110x220", "strength"): "volume083_floor",
+    ("C10", "compression_cylinder110x220", "E"): "volume083_floor",
+    ("C10", "brazilian", "strength"): "volume083",
+}}
+#: the issue's tolerances on the mean of three seeds, %
+STATUS_TOL = {"strength": 5.0, "peak_force": 5.0, "E": 10.0, "gauge_elongation_at_peak": 10.0,
+              "poisson": 25.0}
+STATUS_CSV = os.path.join(HERE, "reproduction_status.csv")
 
 def procedure_gen(proc, study_count):
     """Generator options of a procedure; '{count}' becomes the study's particle count."""
@@ -411,6 +455,43 @@ def cmd_table(a):
     return 0
 
 
+def cmd_status(a):
+    """Each study value against the mean of the chosen procedure's (and the earlier
+    choice's) seeds in reproduction.csv: deviation, tolerance, within -> STATUS_CSV."""
+    with open(TABLE_CSV) as fh:
+        table = {(r["procedure"], r["material"], r["test"], r["quantity"]): r
+                 for r in csv.DictReader(fh)}
+    rows = []
+    for name, mapping in (("chosen", CHOSEN), ("earlier", EARLIER)):
+        devs = []
+        for (mat, test, q), proc in mapping.items():
+            r = table.get((proc, mat, test, q))
+            if r is None or not r["study_model"]:
+                raise SystemExit(f"status: no row {proc} {mat} {test} {q} with a study value "
+                                 f"in {TABLE_CSV} (run `table` first)")
+            dev = 100 * (float(r["mean"]) / float(r["study_model"]) - 1)
+            tol = STATUS_TOL[q]
+            devs.append(abs(dev))
+            rows.append(dict(set=name, material=mat, test=test, quantity=q, unit=r["unit"],
+                             seeds=r["seeds"], mean=r["mean"], sd=r["sd"],
+                             study_model=r["study_model"], deviation_pct="%+.1f" % dev,
+                             tolerance_pct="%g" % tol, within=int(abs(dev) <= tol and
+                                                                  int(r["seeds"]) >= 3),
+                             procedure=proc))
+        n_in = sum(x["within"] for x in rows if x["set"] == name)
+        print(f"{name}: {n_in} of {len(mapping)} study values within tolerance on >= 3 seeds; "
+              f"mean |deviation| {statistics.mean(devs):.1f} %")
+    with open(STATUS_CSV, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    for r in rows:
+        print(f"{r['set']:8s} {r['material']:13s} {r['test']:28s} {r['quantity']:25s} "
+              f"{r['mean']:>8s} (n {r['seeds']}) study {r['study_model']:6s} "
+              f"{r['deviation_pct']:>6s} % (tol {r['tolerance_pct']}) {'in' if r['within'] else 'out'}")
+    print(STATUS_CSV)
+    return 0
+
 def cmd_plot(a):
     """One seed per test: stress (compression, tension) or splitting stress (Brazilian) or
     force (bending) against the platen travel, for each procedure -> validation/*.png."""
@@ -538,8 +619,10 @@ def main(argv=None):
     q = sub.add_parser("poisson")
     q.add_argument("--procedure", action="append")
     q.add_argument("--out", default=os.path.join(ROOT, "out", "reproduction"))
+    sub.add_parser("status")
     a = p.parse_args(argv)
-    return {"run": cmd_run, "table": cmd_table, "plot": cmd_plot, "poisson": cmd_poisson}[a.cmd](a)
+    return {"run": cmd_run, "table": cmd_table, "plot": cmd_plot, "poisson": cmd_poisson,
+            "status": cmd_status}[a.cmd](a)
 
 
 if __name__ == "__main__":

@@ -10,6 +10,9 @@
 # 0.25-0.5 mm; modified_mortar (direct tension) 0.5-0.75 mm; parametric_mortar (notched
 # 40 mm beam) 0.25-0.375 mm.  --radius-factor F multiplies them (coarser, cheaper, and
 # off the calibrated resolution: per-contact quantities depend on it).
+# Procedure (validation/reproduction.md, "The procedure chosen"): radii uniform in solid area
+# at phi 0.83, bonds within 50 um at each set's radii (0.2 rmin at 0.25-0.375/0.5 mm, 0.1
+# rmin at 0.5-0.75 mm; with --radius-factor the same fractions of the scaled rmin).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 cd "$root"
@@ -20,7 +23,7 @@ while [ $# -gt 0 ]; do
     --radius-factor) f=$2; shift 2 ;;
     --only) only=",$2,"; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -29,9 +32,10 @@ r() { /usr/bin/python3 -c "print('%g' % ($1 * $f))"; }
 gen() {   # name kind rmin rmax args...
   local name=$1 kind=$2 lo=$3 hi=$4; shift 4
   if [ -n "$only" ] && [[ "$only" != *",$name,"* ]]; then return; fi
-  echo "[specimens] $name: tools/generate $kind $* --rmin $(r $lo) --rmax $(r $hi)"
+  echo "[specimens] $name: tools/generate $kind $* --rmin $(r $lo) --rmax $(r $hi) (volume, phi 0.83)"
+  local gt=0.2; [ "$lo" = 0.5e-3 ] && gt=0.1
   /usr/bin/python3 tools/generate "$kind" "$@" --rmin "$(r $lo)" --rmax "$(r $hi)" --seed "$seed" \
-      -q -o "$out/$name"
+      --radius-dist volume --phi 0.83 --gap-tol "$gt" -q -o "$out/$name"
   echo "            $(sed -n 's/^variable natoms equal //p' "$out/$name.vars") particles"
 }
 gen cube40_M02             rect      0.25e-3 0.5e-3  --width 0.04 --height 0.04 --material M02
