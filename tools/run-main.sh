@@ -23,7 +23,7 @@
 #   --study          the study's resolution: radii 0.25-0.5 mm only in the band on the
 #                    ligament (--band auto; 0.5-1 mm outside), checkpoints every 50 000
 #                    steps; D1 seeds 1-3: 42 036-42 132 disks, P_max 4.68 +- 0.66 kN,
-#                    2248-2630 s on 2 ranks to 0.7 x the peak (measured)
+#                    1854-2630 s on 2 ranks to 0.7 x the peak (measured)
 #   --rmin R --rmax R particle radii (m; default 0.75e-3 and 1.5e-3)
 #   --radius-dist volume|number   the generator's radius law (default volume; number:
 #                    uniform in number, the generator's default)
