@@ -141,39 +141,32 @@ PROCEDURES = {
 #: 0.25-0.5 mm (M02, C10); the 110 x 220 cylinders and the M02 cube with the mass floor.
 #: The direct-tension elongation is the middle half's (the study measures the specimen,
 #: not the plates' travel).
-_COMMON = {
-    ("first_mortar", "compression", "strength"): "volume083",
-    ("first_mortar", "compression", "E"): "volume083",
-    ("first_mortar", "compression", "poisson"): "volume083",
-    ("first_mortar", "direct_tension", "strength"): "volume083",
-    ("first_mortar", "direct_tension", "gauge_elongation_at_peak"): "volume083",
-    ("concrete16", "compression", "strength"): "volume083",
-    ("concrete16", "compression", "E"): "volume083",
-    ("concrete16", "brazilian", "strength"): "volume083",
+_V, _F, _G, _FG = "volume083", "volume083_floor", "volume083_gap02", "volume083_floor_gap02"
+#: (material, test, quantity) -> (chosen procedure, earlier choice: 0.1 rmin at every radii)
+STATUS_ROWS = {
+    ("first_mortar", "compression", "strength"): (_V, _V),
+    ("first_mortar", "compression", "E"): (_V, _V),
+    ("first_mortar", "compression", "poisson"): (_V, _V),
+    ("first_mortar", "direct_tension", "strength"): (_V, _V),
+    ("first_mortar", "direct_tension", "gauge_elongation_at_peak"): (_V, _V),
+    ("concrete16", "compression", "strength"): (_V, _V),
+    ("concrete16", "compression", "E"): (_V, _V),
+    ("concrete16", "brazilian", "strength"): (_V, _V),
+    ("M02", "compression_cube40", "strength"): (_FG, _V),
+    ("M02", "compression_cylinder110x220", "strength"): (_FG, _F),
+    ("M02", "compression_cylinder110x220", "E"): (_FG, _F),
+    ("M02", "bending_prism40x40x160", "peak_force"): (_G, _V),
+    ("C10", "compression_cylinder110x220", "strength"): (_FG, _F),
+    ("C10", "compression_cylinder110x220", "E"): (_FG, _F),
+    ("C10", "brazilian", "strength"): (_G, _V),
 }
-CHOSEN = {**_COMMON, **{
-    ("M02", "compression_cube40", "strength"): "volume083_floor_gap02",
-    ("M02", "compression_cylinder110x220", "strength"): "volume083_floor_gap02",
-    ("M02", "compression_cylinder110x220", "E"): "volume083_floor_gap02",
-    ("M02", "bending_prism40x40x160", "peak_force"): "volume083_gap02",
-    ("C10", "compression_cylinder110x220", "strength"): "volume083_floor_gap02",
-    ("C10", "compression_cylinder110x220", "E"): "volume083_floor_gap02",
-    ("C10", "brazilian", "strength"): "volume083_gap02",
-}}
-#: the earlier choice: 0.1 rmin at every radii
-EARLIER = {**_COMMON, **{
-    ("M02", "compression_cube40", "strength"): "volume083",
-    ("M02", "compression_cylinder110x220", "strength"): "volume083_floor",
-    ("M02", "compression_cylinder110x220", "E"): "volume083_floor",
-    ("M02", "bending_prism40x40x160", "peak_force"): "volume083",
-    ("C10", "compression_cylinder110x220", "strength"): "volume083_floor",
-    ("C10", "compression_cylinder110x220", "E"): "volume083_floor",
-    ("C10", "brazilian", "strength"): "volume083",
-}}
+CHOSEN = {k: v[0] for k, v in STATUS_ROWS.items()}
+EARLIER = {k: v[1] for k, v in STATUS_ROWS.items()}
 #: the issue's tolerances on the mean of three seeds, %
 STATUS_TOL = {"strength": 5.0, "peak_force": 5.0, "E": 10.0, "gauge_elongation_at_peak": 10.0,
               "poisson": 25.0}
 STATUS_CSV = os.path.join(HERE, "reproduction_status.csv")
+
 
 def procedure_gen(proc, study_count):
     """Generator options of a procedure; '{count}' becomes the study's particle count."""
